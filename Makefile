@@ -1,0 +1,45 @@
+# kite_sim_ros: `make demo` sets everything up from a fresh clone and runs the demo;
+# `make test` runs the tests. Both build .venv first (`make venv`).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+# numba's on-disk cache must be writable; ROS 2 discovery stays on this machine.
+export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
+export KITE_SIM_CACHE ?= $(CURDIR)/.cache/kite_sim_ros
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
+export PYTHONDONTWRITEBYTECODE := 1
+
+.PHONY: venv demo test bench lock clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements/lock.txt setup.py setup.cfg package.xml
+	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 10), "Python >= 3.10 needed"'
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements/lock.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	@mkdir -p $(NUMBA_CACHE_DIR) $(KITE_SIM_CACHE)
+	@touch $@
+
+demo: venv
+	$(BIN)/kite_describe ap2
+
+test: venv
+	$(BIN)/python -m pytest -q test
+
+bench: venv
+	$(BIN)/python scripts/benchmark.py
+
+# Re-resolve the pins from requirements/top-level.in in a throw-away venv.
+lock:
+	rm -rf .lock-venv && $(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/python -m pip install -r requirements/top-level.in
+	.lock-venv/bin/python -m pip freeze --exclude-editable > requirements/lock.txt.new
+	@echo "review requirements/lock.txt.new (drop the non-PyPI ROS metadata names) and move it"
+
+clean:
+	rm -rf $(VENV) .cache .lock-venv build *.egg-info

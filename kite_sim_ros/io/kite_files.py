@@ -1,0 +1,93 @@
+"""Read kite definitions: our YAML, or the thesis' own text input format (Appendix A, F.1)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from ..model.kite import KiteDefinition
+from ..paths import resolve
+from .schema import ConfigError, build
+
+# The thesis' text format: one value a line, in this order, '#' starts a comment (Appendix A).
+_SURFACE_GEOMETRY = ("span", "taper", "root_chord", "dihedral_deg", "le_sweep_deg")
+THESIS_TEXT_FIELDS = (
+    [f"mass_properties.{n}" for n in ("mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")]
+    + [f"wing.{n}" for n in _SURFACE_GEOMETRY + ("incidence_deg",)]
+    + [f"ht.{n}" for n in _SURFACE_GEOMETRY + ("incidence_deg",)]
+    + [f"vt.{n}" for n in _SURFACE_GEOMETRY]
+    + [f"cg.{n}" for n in ("fs", "bl", "wl")]
+    + [f"{s}.leading_edge.{n}" for s in ("wing", "ht", "vt") for n in ("fs", "bl", "wl")]
+    + [f"{s}.control.chord_pct" for s in ("wing", "ht", "vt")]
+    + [f"{s}.control.max_deflection_deg" for s in ("wing", "ht", "vt")]
+)
+
+
+def load_kite(name_or_path) -> KiteDefinition:
+    """A kite by name under config/kites/ (`ap2`) or by path (.yaml, or .txt in thesis format)."""
+    path = resolve(name_or_path, "kites", suffixes=(".yaml", ".yml", ".txt"))
+    if path.suffix == ".txt":
+        return read_thesis_text(path)
+    return read_kite_yaml(path)
+
+
+def read_yaml(path: Path):
+    """Parse a YAML file; a syntax error becomes a ConfigError with the line."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return yaml.safe_load(f)
+    except yaml.MarkedYAMLError as e:
+        line = e.problem_mark.line + 1 if e.problem_mark else None
+        raise ConfigError(path, "<syntax>", str(e.problem or e), line) from None
+    except yaml.YAMLError as e:
+        raise ConfigError(path, "<syntax>", str(e)) from None
+
+
+def read_kite_yaml(path) -> KiteDefinition:
+    """A kite definition from YAML (fields of KiteDefinition; name defaults to the file stem)."""
+    path = Path(path)
+    data = read_yaml(path)
+    if isinstance(data, dict):
+        data = {"name": path.stem, **data}
+    return build(KiteDefinition, data, path)
+
+
+def _nest(flat: dict) -> dict:
+    tree: dict = {}
+    for dotted, value in flat.items():
+        node = tree
+        *parents, leaf = dotted.split(".")
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[leaf] = value
+    return tree
+
+
+def read_thesis_text(path) -> KiteDefinition:
+    """A kite definition from the thesis' text input file; airfoil and camber stay unspecified
+    and the aspect ratios come from the geometry, as that format has no fields for them."""
+    path = Path(path)
+    values, lines = {}, {}
+    fields = iter(THESIS_TEXT_FIELDS)
+    with open(path, encoding="utf-8") as f:
+        for number, raw in enumerate(f, start=1):
+            text = raw.split("#", 1)[0].strip()
+            if not text:
+                continue
+            name = next(fields, None)
+            if name is None:
+                raise ConfigError(path, "<end>", f"unexpected value {text!r} after the last field",
+                                  number)
+            try:
+                values[name] = float(text)
+            except ValueError:
+                raise ConfigError(path, name, f"must be a number (got {text!r})", number) from None
+            lines[name] = number
+    missing = next(fields, None)
+    if missing is not None:
+        raise ConfigError(path, missing, "missing (the file ends before it)")
+    data = {"name": path.stem, "description": f"thesis text format ({path.name})", **_nest(values)}
+    try:
+        return build(KiteDefinition, data, path)
+    except ConfigError as e:
+        raise ConfigError(path, e.field, str(e).split(": ", 2)[-1], lines.get(e.field)) from None

@@ -1,0 +1,88 @@
+"""Build frozen dataclasses from parsed YAML, with one clear error naming the file and the field.
+
+The bounds come from the dataclasses' field metadata (gt, ge, lt, le, choices), so every file
+format (YAML, the thesis' text format, scenarios) is validated by the same rules. Nothing is
+half-built: the dataclass is created only after every field has been checked.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from pathlib import Path
+
+
+class ConfigError(ValueError):
+    """A configuration file is wrong; names the file, the field and (where known) the line."""
+
+    def __init__(self, path, field: str, message: str, line: int | None = None):
+        self.path, self.field, self.line = str(path), field, line
+        where = f"{self.path}:{line}" if line is not None else self.path
+        super().__init__(f"{where}: {field}: {message}")
+
+
+_BOUND_TEXT = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+_BOUND_TEST = {"gt": lambda v, b: v > b, "ge": lambda v, b: v >= b,
+               "lt": lambda v, b: v < b, "le": lambda v, b: v <= b}
+
+
+def _check_bounds(value, metadata, path, name):
+    for key, bound in metadata.items():
+        if key in _BOUND_TEST and not _BOUND_TEST[key](value, bound):
+            raise ConfigError(path, name, f"must be {_BOUND_TEXT[key]} {bound} (got {value})")
+    choices = metadata.get("choices")
+    if choices is not None and value not in choices:
+        raise ConfigError(path, name, f"must be one of {', '.join(map(str, choices))} (got {value!r})")
+
+
+def _convert(tp, value, metadata, path, name):
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            if len(options) < len(typing.get_args(tp)):
+                return None
+            raise ConfigError(path, name, "must not be empty")
+        return _convert(options[0], value, metadata, path, name)
+    if dataclasses.is_dataclass(tp):
+        return build(tp, value, path, prefix=name)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(path, name, f"must be a number (got {value!r})")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(path, name, f"must be finite (got {value})")
+    elif tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(path, name, f"must be a whole number (got {value!r})")
+    elif tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, name, f"must be text (got {value!r})")
+    elif tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(path, name, f"must be true or false (got {value!r})")
+    _check_bounds(value, metadata, path, name)
+    return value
+
+
+def build(cls, data, path: str | Path, prefix: str = ""):
+    """An instance of dataclass `cls` from a mapping; raises ConfigError on the first bad field."""
+    if not isinstance(data, dict):
+        raise ConfigError(path, prefix or "<top level>", f"must be a mapping (got {data!r})")
+    fields = [f for f in dataclasses.fields(cls) if f.init]
+    known = {f.name for f in fields}
+    unknown = sorted(set(map(str, data)) - known)
+    if unknown:
+        where = f"{prefix}.{unknown[0]}" if prefix else unknown[0]
+        raise ConfigError(path, where, f"unknown key (known: {', '.join(sorted(known))})")
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for f in fields:
+        name = f"{prefix}.{f.name}" if prefix else f.name
+        if f.name not in data:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ConfigError(path, name, "missing")
+            continue
+        kwargs[f.name] = _convert(hints[f.name], data[f.name], f.metadata, path, name)
+    return cls(**kwargs)

@@ -1,0 +1,81 @@
+"""Wind profiles and air density (MODEL.md §4). Scalar, numba-compiled, finite at z <= 0."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from numba import njit
+
+RHO_0 = 1.225              # kg/m³ at sea level
+DENSITY_SCALE_HEIGHT = 8550.0
+Z_FLOOR = 1.0              # m: below this every profile tapers linearly to zero at the ground
+
+PROFILE_UNIFORM, PROFILE_POWER, PROFILE_LOG, PROFILE_FITTED = 0, 1, 2, 3
+PROFILES = {"uniform": PROFILE_UNIFORM, "power": PROFILE_POWER, "log": PROFILE_LOG,
+            "fitted": PROFILE_FITTED}
+
+
+@njit(cache=True)
+def air_density(z):
+    """Air density at height z, rho = 1.225 exp(-z / 8550 m) (§5.4)."""
+    return RHO_0 * math.exp(-z / DENSITY_SCALE_HEIGHT)
+
+
+@njit(cache=True)
+def power_law_factor(z, z_ref, alpha):
+    """Power-law wind factor (z / z_ref)^alpha (§5.4)."""
+    return (z / z_ref) ** alpha
+
+
+@njit(cache=True)
+def log_law_factor(z, z_ref, z0):
+    """Logarithmic wind factor ln(z / z0) / ln(z_ref / z0) (§5.4)."""
+    return math.log(z / z0) / math.log(z_ref / z0)
+
+
+@njit(cache=True)
+def fitted_law_factor(z, z_ref, z0, alpha, k):
+    """Fitted profile v_log + K (v_log - v_exp), as a factor of v_ref (§5.4)."""
+    log1 = log_law_factor(z, z_ref, z0)
+    return log1 + k * (log1 - power_law_factor(z, z_ref, alpha))
+
+
+@njit(cache=True)
+def wind_factor(z, profile, z_ref, z0, alpha, k):
+    """v_w(z) / v_ref for a profile id; linear taper to 0 below Z_FLOOR keeps it finite."""
+    if profile == PROFILE_UNIFORM:
+        return 1.0
+    h = max(z, Z_FLOOR)
+    if profile == PROFILE_POWER:
+        f = power_law_factor(h, z_ref, alpha)
+    elif profile == PROFILE_LOG:
+        f = log_law_factor(h, z_ref, z0)
+    else:
+        f = fitted_law_factor(h, z_ref, z0, alpha, k)
+    if z < Z_FLOOR:
+        f *= max(z, 0.0) / Z_FLOOR
+    return f
+
+
+# Default parameters per profile (MODEL.md §4): power law 1/7; log law z0 0.07 m; fitted profile
+# z0 0.0002 m, alpha 0.08163, K 1 (KiteSim's and KiteModels.jl's defaults).
+DEFAULT_ALPHA = {PROFILE_POWER: 1.0 / 7.0, PROFILE_FITTED: 0.08163}
+DEFAULT_Z0 = {PROFILE_LOG: 0.07, PROFILE_FITTED: 0.0002}
+
+
+@dataclass(frozen=True)
+class Environment:
+    """Reference wind and the profile law; None picks the profile's default."""
+    v_ref: float = field(default=6.92, metadata={"ge": 0.0})
+    z_ref: float = field(default=6.0, metadata={"gt": 0.0})
+    profile: str = field(default="fitted", metadata={"choices": tuple(PROFILES)})
+    alpha: float | None = field(default=None, metadata={"gt": 0.0, "lt": 1.0})
+    z0: float | None = field(default=None, metadata={"gt": 0.0})
+    k: float = 1.0
+
+    def profile_parameters(self):
+        """(profile id, z_ref, z0, alpha, K) as the compiled wind_factor takes them."""
+        pid = PROFILES[self.profile]
+        alpha = self.alpha if self.alpha is not None else DEFAULT_ALPHA.get(pid, 0.0)
+        z0 = self.z0 if self.z0 is not None else DEFAULT_Z0.get(pid, 0.0)
+        return pid, self.z_ref, z0, alpha, self.k

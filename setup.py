@@ -1,0 +1,54 @@
+"""kite_sim_ros: installs with `pip install .` (virtual environment, ROS wheels from PyPI) and with
+`colcon build` in a ROS 2 workspace (ament_python)."""
+from pathlib import Path
+
+from setuptools import find_packages, setup
+
+PACKAGE = "kite_sim_ros"
+
+
+def config_data_files():
+    """config/ mirrored under share/kite_sim_ros/config, folder by folder."""
+    files = {}
+    for path in sorted(Path("config").rglob("*")):
+        if path.is_file():
+            files.setdefault(str(Path("share", PACKAGE, path.parent)), []).append(str(path))
+    return list(files.items())
+
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    description="Particle-system simulator of a tethered rigid-wing kite for ROS 2",
+    license="MIT",
+    packages=find_packages(exclude=["test", "test.*"]),
+    python_requires=">=3.10",
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        *config_data_files(),
+    ],
+    # Numerics only: the ROS 2 wheels stay in requirements/ so that an apt ROS install is not
+    # shadowed by PyPI copies when this package is built with colcon.
+    install_requires=[
+        "setuptools",
+        "numpy>=1.26",
+        "scipy>=1.11",
+        "numba>=0.59",
+        "pyyaml>=6",
+        "assimulo-testing==3.9.0b2",
+        "mcap>=1.1",
+        "mcap-ros2-support>=0.5",
+        "matplotlib>=3.8",
+    ],
+    extras_require={
+        "test": ["pytest>=8", "rosbags>=0.10"],
+        "aero": ["neuralfoil==0.3.3", "aerosandbox==4.2.10"],
+    },
+    tests_require=["pytest"],
+    entry_points={
+        "console_scripts": [
+            "kite_describe = kite_sim_ros.cli.describe:main",
+        ],
+    },
+)
