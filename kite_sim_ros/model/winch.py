@@ -1,0 +1,105 @@
+"""The winch: an asynchronous machine behind a gearbox on a drum (MODEL.md §5b; KiteSim's model,
+Fechner et al. 2015; parameters of thesis Appendix G). Scalar, numba-compiled.
+
+Tether speed v_ro (reel-out positive) and motor speed ω = (n/r) v_ro; the speed set point gives
+the synchronous speed ω_sync = (n/r) v_set, and the slip Δ = ω_sync - ω drives the torque.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+RPM = 2.0 * math.pi / 60.0
+
+
+@dataclass(frozen=True)
+class WinchParameters:
+    """Machine, gearbox, drum and brake; thesis Appendix G plus the machine's rating."""
+    gear_ratio: float = field(default=6.2, metadata={"gt": 0.0})
+    drum_radius: float = field(default=0.1615, metadata={"gt": 0.0})        # m
+    inertia: float = field(default=0.328, metadata={"gt": 0.0})             # kg m² at the motor
+    voltage: float = field(default=231.0, metadata={"gt": 0.0})             # V, phase (u_nom)
+    inductivity: float = field(default=2.97e-3, metadata={"gt": 0.0})       # H
+    synchronous_speed_rpm: float = field(default=1500.0, metadata={"gt": 0.0})  # ω_sn
+    rated_speed_rpm: float = field(default=1460.0, metadata={"gt": 0.0})
+    rated_torque: float = field(default=121.0, metadata={"gt": 0.0})        # N m
+    breakdown_torque: float = field(default=363.0, metadata={"gt": 0.0})    # N m
+    coulomb_friction: float = field(default=3.18, metadata={"ge": 0.0})     # τ_s, N m
+    viscous_friction: float = field(default=0.799, metadata={"ge": 0.0})    # c_f, N m per m/s
+    friction_epsilon: float = field(default=6.0, metadata={"gt": 0.0})      # rad/s, Δsign width
+    brake_speed: float = field(default=0.2, metadata={"gt": 0.0})           # |v_set| below: brake
+    brake_hysteresis: float = field(default=0.05, metadata={"ge": 0.0})     # m/s
+    brake_rate: float = field(default=25.0, metadata={"gt": 0.0})           # 1/s
+    max_acceleration_set: float = field(default=4.0, metadata={"gt": 0.0})  # m/s², v_set rate
+    max_force: float = field(default=8000.0, metadata={"gt": 0.0})          # N
+
+    def synchronous_speed_nom(self) -> float:
+        """ω_sn (rad/s). Appendix G's speed_nom 4.09 m/s is this speed as tether speed, rounded
+        (1500 rpm · r/n = 4.0917 m/s); the rotor resistance needs the machine's exact value."""
+        return self.synchronous_speed_rpm * RPM
+
+    def rotor_resistance(self) -> float:
+        """R2 from the rating: u²(ω_sn - ω_mn)/(2 ω_sn²) (1/τ_n + sqrt(1/τ_n² - 1/τ_b²)) (§5b)."""
+        w_sn, w_mn = self.synchronous_speed_nom(), self.rated_speed_rpm * RPM
+        tau_n, tau_b = self.rated_torque, self.breakdown_torque
+        return (self.voltage**2 * (w_sn - w_mn) / (2.0 * w_sn**2)
+                * (1.0 / tau_n + math.sqrt(1.0 / tau_n**2 - 1.0 / tau_b**2)))
+
+    def packed(self) -> np.ndarray:
+        """The numbers winch_acceleration takes, in its order."""
+        return np.array([self.gear_ratio, self.drum_radius, self.inertia, self.voltage,
+                         self.inductivity, self.synchronous_speed_nom(), self.rotor_resistance(),
+                         self.coulomb_friction, self.viscous_friction, self.friction_epsilon,
+                         self.brake_rate])
+
+
+@njit(cache=True)
+def smooth_sign(x, eps):
+    """Δsign(x) = x / sqrt(x² + ε²), a sign that is smooth through 0 (§5b)."""
+    return x / math.sqrt(x * x + eps * eps)
+
+
+@njit(cache=True)
+def generator_torque(slip, omega_sync, voltage, rotor_resistance, inductivity, omega_sync_nom):
+    """Torque of the asynchronous machine, τ_g = u² R2 Δ / (ω_s² (R2² + L² Δ²)), with field
+    weakening above the nominal synchronous speed: ω_s = max(ω_sn, |ω_sync|) (§5b)."""
+    omega_s = max(omega_sync_nom, abs(omega_sync))
+    return (voltage * voltage * rotor_resistance * slip
+            / (omega_s * omega_s * (rotor_resistance**2 + (inductivity * slip) ** 2)))
+
+
+@njit(cache=True)
+def friction_torque(omega, v_ro, coulomb, viscous, eps):
+    """Drum and gearbox friction τ_f = τ_s Δsign(ω) + c_f v_ro (§5b)."""
+    return coulomb * smooth_sign(omega, eps) + viscous * v_ro
+
+
+@njit(cache=True)
+def winch_acceleration(v_ro, v_set, tether_force, braking, p):
+    """Reel-out acceleration a = (r/n)(τ_g + (r/n) F_t - τ_f) / I, or -25 v_ro with the brake on
+    (§5b). `p` is WinchParameters.packed()."""
+    n, r, inertia = p[0], p[1], p[2]
+    if braking:
+        return -p[10] * v_ro
+    omega = n / r * v_ro
+    omega_sync = n / r * v_set
+    tau_g = generator_torque(omega_sync - omega, omega_sync, p[3], p[6], p[4], p[5])
+    tau_f = friction_torque(omega, v_ro, p[7], p[8], p[9])
+    return r / n * (tau_g + r / n * tether_force - tau_f) / inertia
+
+
+def brake_engaged(v_set: float, was_braking: bool, params: WinchParameters) -> bool:
+    """The brake holds while |v_set| is below brake_speed; it releases only above brake_speed
+    plus the hysteresis, so a set point hovering at the threshold does not chatter."""
+    limit = params.brake_speed + (params.brake_hysteresis if was_braking else 0.0)
+    return abs(v_set) < limit
+
+
+def rate_limited_set_speed(v_set_wanted: float, v_set_last: float, dt: float,
+                           params: WinchParameters) -> float:
+    """The speed set point moved towards the wanted one by at most max_acceleration_set · dt."""
+    step = params.max_acceleration_set * dt
+    return v_set_last + min(max(v_set_wanted - v_set_last, -step), step)
