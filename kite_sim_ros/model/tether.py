@@ -1,0 +1,73 @@
+"""The reeling particle tether and the spring-dampers it shares with the kite (MODEL.md §5,
+thesis eq 5.23-5.28). Scalar and 3-vector functions, numba-compiled, allocation-free."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from numba import njit
+
+COMPRESSION_STIFFNESS_FACTOR = 0.1   # a tether segment in compression keeps 0.1 k_s
+
+
+@dataclass(frozen=True)
+class TetherParameters:
+    """KiteSim's defaults (Fechner et al. 2015); the thesis prints none."""
+    segments: int = field(default=6, metadata={"ge": 1, "le": 64})
+    diameter: float = field(default=0.004, metadata={"gt": 0.0})           # d_t, m
+    density: float = field(default=724.0, metadata={"gt": 0.0})            # rho_t, kg/m³
+    drag_coefficient: float = field(default=0.958, metadata={"ge": 0.0})   # C_D,t
+    unit_stiffness: float = field(default=614600.0, metadata={"gt": 0.0})  # c_spring, N
+    unit_damping: float = field(default=473.0, metadata={"ge": 0.0})       # N s
+
+
+@njit(cache=True)
+def tether_segment_length(tether_length, segments):
+    """l_s = l_t / n (§5.5)."""
+    return tether_length / segments
+
+
+@njit(cache=True)
+def tether_particle_mass(segment_length, diameter, density):
+    """m_tp = l_s rho_t π (d_t/2)² of an inner particle; the end particles carry half (§5.5)."""
+    return segment_length * density * math.pi * 0.25 * diameter * diameter
+
+
+@njit(cache=True)
+def tether_segment_stiffness(segment_length, unit_stiffness, unit_damping):
+    """k_s = c_spring / l_s and k_d = damping / l_s: a longer segment is softer (§5.5)."""
+    return unit_stiffness / segment_length, unit_damping / segment_length
+
+
+@njit(cache=True)
+def spring_damper_force(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, compression_factor, out):
+    """Force on particle j of the spring-damper from i to j (eq 5.23), written into `out`;
+    particle i receives -out. With s = p_i - p_j: F = (k (|s| - l) + k_d ŝ·(v_i - v_j)) ŝ,
+    with k = compression_factor · k_s while |s| < l."""
+    sx, sy, sz = p_i[0] - p_j[0], p_i[1] - p_j[1], p_i[2] - p_j[2]
+    length = math.sqrt(sx * sx + sy * sy + sz * sz)
+    ux, uy, uz = sx / length, sy / length, sz / length
+    stretch = length - rest_length
+    k = k_s if stretch >= 0.0 else compression_factor * k_s
+    rate = ux * (v_i[0] - v_j[0]) + uy * (v_i[1] - v_j[1]) + uz * (v_i[2] - v_j[2])
+    magnitude = k * stretch + k_d * rate
+    out[0], out[1], out[2] = magnitude * ux, magnitude * uy, magnitude * uz
+
+
+@njit(cache=True)
+def tether_segment_drag(p_i, p_j, v_i, v_j, wind_mid, rho, diameter, drag_coefficient, out):
+    """Drag of one segment at its midpoint (eq 5.26-5.28), written into `out`; half of it acts
+    on each end particle. Only the apparent wind perpendicular to the segment counts:
+    F = ½ rho |v_a⊥|² |s| d_t C_D,t unit(v_a⊥)."""
+    sx, sy, sz = p_j[0] - p_i[0], p_j[1] - p_i[1], p_j[2] - p_i[2]
+    length = math.sqrt(sx * sx + sy * sy + sz * sz)
+    ux, uy, uz = sx / length, sy / length, sz / length
+    ax = wind_mid[0] - 0.5 * (v_i[0] + v_j[0])
+    ay = wind_mid[1] - 0.5 * (v_i[1] + v_j[1])
+    az = wind_mid[2] - 0.5 * (v_i[2] + v_j[2])
+    along = ax * ux + ay * uy + az * uz
+    px, py, pz = ax - along * ux, ay - along * uy, az - along * uz
+    speed = math.sqrt(px * px + py * py + pz * pz)
+    # ½ rho |v⊥|² A unit(v⊥) = ½ rho |v⊥| A v⊥ : no division, so finite at v⊥ = 0
+    scale = 0.5 * rho * speed * length * diameter * drag_coefficient
+    out[0], out[1], out[2] = scale * px, scale * py, scale * pz
