@@ -84,6 +84,7 @@ BAD = [
     ("text for a number", _set(["wing", "span"], "long"), "wing.span", "number"),
     ("NaN", _set(["wing", "span"], float("nan")), "wing.span", "finite"),
     ("not a mapping", _set(["cg"], [1.7, 0, 0]), "cg", "mapping"),
+    ("missing aero table", _set(["ht", "aero_table"], "nowhere.csv"), "ht.aero_table", "no such file"),
 ]
 
 

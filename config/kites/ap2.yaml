@@ -27,6 +27,7 @@ wing:
   camber_pct: 4.0
   aspect_ratio: 9.91      # b^2/S, as the thesis used for Kirke's AR factors
   control: {chord_pct: 8.2, max_deflection_deg: 30.0}     # ailerons
+  aero_table: ap2_wing.csv   # config/aero; scripts/generate_aero_tables.py
 
 ht:
   span: 1.35
@@ -40,6 +41,7 @@ ht:
   camber_pct: 0.0
   aspect_ratio: 4.66
   control: {chord_pct: 24.0, max_deflection_deg: 30.0}    # elevator
+  aero_table: ap2_ht.csv   # config/aero; scripts/generate_aero_tables.py
 
 vt:
   span: 0.65              # fin height h; eq 5.1 uses b = 2h (fin and its mirror image)
@@ -52,3 +54,4 @@ vt:
   camber_pct: 0.0
   aspect_ratio: 1.91      # h^2/S of the single fin
   control: {chord_pct: 34.0, max_deflection_deg: 30.0}    # rudder
+  aero_table: ap2_vt.csv   # config/aero; scripts/generate_aero_tables.py

@@ -27,6 +27,7 @@ wing:
   camber_pct: 2.6
   aspect_ratio: 15.16     # b^2/S of the trapezoidal planform
   control: {chord_pct: 7.7, max_deflection_deg: 32.0}     # ailerons
+  aero_table: sgs136_wing.csv   # config/aero; scripts/generate_aero_tables.py
 
 ht:
   span: 2.414
@@ -40,6 +41,7 @@ ht:
   camber_pct: 0.0
   aspect_ratio: 4.89
   control: {chord_pct: 34.0, max_deflection_deg: 20.0}    # elevator
+  aero_table: sgs136_ht.csv   # config/aero; scripts/generate_aero_tables.py
 
 vt:
   span: 1.3198            # fin height h
@@ -52,6 +54,7 @@ vt:
   camber_pct: 0.0
   aspect_ratio: 1.95      # h^2/S of the single fin
   control: {chord_pct: 45.0, max_deflection_deg: 30.0}    # rudder
+  aero_table: sgs136_vt.csv   # config/aero; scripts/generate_aero_tables.py
 
 fuselage:                 # thesis Table 6.1
   length: 6.278

@@ -5,7 +5,9 @@ import argparse
 import json
 import sys
 
+from ..io.aero_files import surface_table
 from ..io.kite_files import load_kite
+from ..model.aero import table_summary
 from ..io.schema import ConfigError
 from ..model.particle_model import mass_property_comparison
 from ..sim.particle_cache import load_particle_model
@@ -23,6 +25,8 @@ def describe(kite_name: str) -> dict:
         "links": model.links.tolist(),
         "rest_lengths": [float(x) for x in model.rest_lengths],
         "mass_properties": mass_property_comparison(kite, model),
+        "aero": {s: table_summary(surface_table(kite, s)) for s in kite.SURFACES
+                 if getattr(kite, s).aero_table is not None},
         "from_cache": cached,
     }
 
@@ -54,6 +58,14 @@ def format_text(d: dict) -> str:
     cg = d["mass_properties"]["cg"]
     for axis, i, m in zip("xyz", cg["input"], cg["model"]):
         out.append(f"{axis + 'cg':<6}{1000 * i:>12.1f}{1000 * m:>12.1f}{'n/a':>10}  mm")
+    if d["aero"]:
+        out += ["", "Aerodynamic tables (3D, per surface)",
+                f"{'surface':<8}{'CLa /rad':>9}{'a0 deg':>8}{'CLmax':>7}{'at deg':>7}"
+                f"{'CDmin':>8}{'CD(90)':>8}{'L/D':>6}"]
+        for name, a in d["aero"].items():
+            out.append(f"{name:<8}{a['lift_slope_per_rad']:>9.2f}{a['zero_lift_angle_deg']:>8.1f}"
+                       f"{a['cl_max']:>7.2f}{a['stall_angle_deg']:>7.1f}{a['cd_min']:>8.4f}"
+                       f"{a['cd_90']:>8.2f}{a['max_lift_to_drag']:>6.1f}")
     out.append("(particle model read from the cache)" if d["from_cache"]
                else "(particle masses fitted by basin hopping, now cached)")
     return "\n".join(out)

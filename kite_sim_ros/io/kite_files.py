@@ -1,12 +1,13 @@
 """Read kite definitions: our YAML, or the thesis' own text input format (Appendix A, F.1)."""
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import yaml
 
 from ..model.kite import KiteDefinition
-from ..paths import resolve
+from ..paths import config_dir, resolve
 from .schema import ConfigError, build
 
 # The thesis' text format: one value a line, in this order, '#' starts a comment (Appendix A).
@@ -23,12 +24,13 @@ THESIS_TEXT_FIELDS = (
 )
 
 
-def load_kite(name_or_path) -> KiteDefinition:
-    """A kite by name under config/kites/ (`ap2`) or by path (.yaml, or .txt in thesis format)."""
+def load_kite(name_or_path, check_tables: bool = True) -> KiteDefinition:
+    """A kite by name under config/kites/ (`ap2`) or by path (.yaml, or .txt in thesis format).
+    The aero tables it names must exist unless check_tables is False (the table generator)."""
     path = resolve(name_or_path, "kites", suffixes=(".yaml", ".yml", ".txt"))
     if path.suffix == ".txt":
         return read_thesis_text(path)
-    return read_kite_yaml(path)
+    return read_kite_yaml(path, check_tables)
 
 
 def read_yaml(path: Path):
@@ -43,13 +45,30 @@ def read_yaml(path: Path):
         raise ConfigError(path, "<syntax>", str(e)) from None
 
 
-def read_kite_yaml(path) -> KiteDefinition:
+def read_kite_yaml(path, check_tables: bool = True) -> KiteDefinition:
     """A kite definition from YAML (fields of KiteDefinition; name defaults to the file stem)."""
     path = Path(path)
     data = read_yaml(path)
     if isinstance(data, dict):
         data = {"name": path.stem, **data}
-    return build(KiteDefinition, data, path)
+    kite = build(KiteDefinition, data, path)
+    return _resolve_aero_tables(kite, path) if check_tables else kite
+
+
+def _resolve_aero_tables(kite: KiteDefinition, path: Path) -> KiteDefinition:
+    """Named aero tables as absolute paths: next to the kite file, else in config/aero."""
+    surfaces = {}
+    for name in KiteDefinition.SURFACES:
+        surface = getattr(kite, name)
+        if surface.aero_table is None:
+            continue
+        candidates = [path.parent / surface.aero_table, config_dir() / "aero" / surface.aero_table]
+        found = next((c for c in candidates if c.is_file()), None)
+        if found is None:
+            raise ConfigError(path, f"{name}.aero_table", f"{surface.aero_table}: no such file "
+                              f"next to the kite file or in {config_dir() / 'aero'}")
+        surfaces[name] = dataclasses.replace(surface, aero_table=str(found.resolve()))
+    return dataclasses.replace(kite, **surfaces)
 
 
 def _nest(flat: dict) -> dict:
@@ -91,3 +110,4 @@ def read_thesis_text(path) -> KiteDefinition:
         return build(KiteDefinition, data, path)
     except ConfigError as e:
         raise ConfigError(path, e.field, str(e).split(": ", 2)[-1], lines.get(e.field)) from None
+
