@@ -3,7 +3,8 @@
 
     python scripts/benchmark.py [--repeat N] [SECTION ...]
 
-Sections: particles (basin-hopping fit cold versus cached load).
+Sections: particles (basin-hopping fit cold versus cached load); solvers (wall time per 20 ms
+step of AP2 with 6 tether segments in thesis case 1 and in a manoeuvre, per solver).
 """
 from __future__ import annotations
 
@@ -13,8 +14,15 @@ import tempfile
 import time
 from pathlib import Path
 
+import math
+
+import numpy as np
+
 from kite_sim_ros.io.kite_files import load_kite
+from kite_sim_ros.model.atmosphere import Environment
 from kite_sim_ros.sim.particle_cache import load_particle_model
+from kite_sim_ros.sim.simulator import Inputs, Simulator
+from kite_sim_ros.sim.solvers import SOLVERS, SolverSettings
 
 
 def bench_particles(repeat: int) -> None:
@@ -36,7 +44,39 @@ def bench_particles(repeat: int) -> None:
         print(f"{name:<8}{c:>10.3f}{1000 * w:>10.2f}{c / w:>10.0f}")
 
 
-SECTIONS = {"particles": bench_particles}
+def _manoeuvre(t: float) -> Inputs:
+    """Rolling reversals every second and a reel-out: a flight that keeps the solver busy."""
+    return Inputs(aileron=math.radians(10.0) * (1 if int(t) % 2 == 0 else -1),
+                  elevator=math.radians(-2.0), winch_speed=2.0)
+
+
+def bench_solvers(repeat: int, seconds: float = 20.0, dt: float = 0.02) -> None:
+    print(f"Solvers: AP2, 6 tether segments, v_ref 35 m/s (thesis case 1), {seconds:g} s at "
+          f"{1 / dt:g} Hz, after a 1 s warm-up")
+    print(f"{'solver':<11}{'flight':<11}{'mean ms':>9}{'p95 ms':>9}{'max ms':>9}{'res/step':>10}"
+          f"{'RTF':>7}{'retries':>9}{'failed':>8}")
+    for name in SOLVERS:
+        for flight, command in (("case 1", lambda t: Inputs()), ("manoeuvre", _manoeuvre)):
+            sim = Simulator("ap2", environment=Environment(v_ref=35.0),
+                            solver=SolverSettings(name=name))
+            for _ in range(int(1.0 / dt)):
+                sim.step(dt, command(sim.time))
+            walls, evaluations, retries, failed = [], [], 0, 0
+            for _ in range(int(seconds / dt)):
+                o = sim.step(dt, command(sim.time))
+                walls.append(o.solver.wall_time)
+                evaluations.append(o.solver.residual_evaluations)
+                retries += o.solver.retries
+                failed += o.solver.failed
+            walls = np.array(walls) * 1000.0
+            rtf = dt * 1000.0 / walls.mean()
+            print(f"{name:<11}{flight:<11}{walls.mean():>9.2f}{np.percentile(walls, 95):>9.2f}"
+                  f"{walls.max():>9.2f}{np.mean(evaluations):>10.0f}{rtf:>7.1f}{retries:>9d}"
+                  f"{failed:>8d}")
+    print("(RTF: real-time factor, simulated time / wall time of the solver call)")
+
+
+SECTIONS = {"particles": bench_particles, "solvers": bench_solvers}
 
 
 def main() -> None:

@@ -5,9 +5,9 @@ from scipy.optimize import linprog
 
 from kite_sim_ros.io.kite_files import load_kite
 from kite_sim_ros.model.geometry import (KITE_LINKS, mac_spanwise_station,
-                                         mean_aerodynamic_chord, particle_positions)
-from kite_sim_ros.model.mass import (BasinHoppingSettings, fit_particle_masses,
-                                     mass_fit_objective, particle_mass_properties)
+                                         mean_aerodynamic_chord)
+from kite_sim_ros.model.mass import (fit_particle_masses, mass_fit_objective,
+                                     particle_mass_properties)
 from kite_sim_ros.model.particle_model import build_particle_model
 
 # Thesis Table 5.3 (AP2): mass kg, x, y, z in F_B (m).
@@ -73,7 +73,7 @@ def test_wing_particles_are_mirror_images(ap2):
     m, p = model.masses, model.positions
     assert p[2, 1] == -p[3, 1] and p[2, 1] > 0          # m2 is the right wing (+y_B)
     assert np.array_equal(p[2, [0, 2]], p[3, [0, 2]])
-    assert m[2] == pytest.approx(m[3], rel=1e-5)
+    assert m[2] == m[3]
     assert np.all(p[[0, 1, 4, 5], 1] == 0.0)
     assert p[1, 0] == -p[4, 0] and p[1, 0] > 0           # m1 mirrors the HT ahead of the cg
 

@@ -35,7 +35,9 @@ ht:
   root_chord: 0.5669
   dihedral_deg: 0.0
   le_sweep_deg: 5.0
-  incidence_deg: 1.9
+  incidence_deg: -1.9     # the extracted Appendix F.1 reads "1.9": its minus signs were lost (as in
+                          # "d_tether 1.0e 6"); with +1.9 no glide below ~26 m/s trims within the
+                          # +-20 deg elevator, yet the thesis flew the SGS at 22-25 m/s
   leading_edge: {fs: 5.45859, bl: 0.0, wl: 0.0}
   airfoil: NACA 0012
   camber_pct: 0.0

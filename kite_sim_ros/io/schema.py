@@ -47,6 +47,10 @@ def _convert(tp, value, metadata, path, name):
         return _convert(options[0], value, metadata, path, name)
     if dataclasses.is_dataclass(tp):
         return build(tp, value, path, prefix=name)
+    if tp is tuple or origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(path, name, f"must be a list of numbers (got {value!r})")
+        return tuple(_convert(float, v, {}, path, f"{name}[{i}]") for i, v in enumerate(value))
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(path, name, f"must be a number (got {value!r})")

@@ -16,9 +16,9 @@ PROFILES = {"uniform": PROFILE_UNIFORM, "power": PROFILE_POWER, "log": PROFILE_L
 
 
 @njit(cache=True)
-def air_density(z):
-    """Air density at height z, rho = 1.225 exp(-z / 8550 m) (§5.4)."""
-    return RHO_0 * math.exp(-z / DENSITY_SCALE_HEIGHT)
+def air_density(z, rho_0=RHO_0):
+    """Air density at height z, rho = rho_0 exp(-z / 8550 m), rho_0 = 1.225 kg/m³ (§5.4)."""
+    return rho_0 * math.exp(-z / DENSITY_SCALE_HEIGHT)
 
 
 @njit(cache=True)
@@ -72,6 +72,7 @@ class Environment:
     alpha: float | None = field(default=None, metadata={"gt": 0.0, "lt": 1.0})
     z0: float | None = field(default=None, metadata={"gt": 0.0})
     k: float = 1.0
+    rho_0: float = field(default=RHO_0, metadata={"ge": 0.0})   # 0: a vacuum (tests)
 
     def profile_parameters(self):
         """(profile id, z_ref, z0, alpha, K) as the compiled wind_factor takes them."""

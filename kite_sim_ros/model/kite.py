@@ -91,4 +91,3 @@ class KiteDefinition:
     fuselage: Fuselage | None = None
 
     SURFACES = ("wing", "ht", "vt")
-    CONTROL_OF = {"wing": "aileron", "ht": "elevator", "vt": "rudder"}

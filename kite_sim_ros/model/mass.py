@@ -59,5 +59,9 @@ def fit_particle_masses(positions: np.ndarray, target: MassProperties,
         niter=settings.niter, T=settings.T, stepsize=settings.stepsize,
         interval=settings.interval, rng=np.random.default_rng(settings.seed),
         minimizer_kwargs={"method": "L-BFGS-B", "bounds": bounds, "args": (positions, target)})
-    # The random hop may leave the box; the accepted minimum never does, but clip rounding.
-    return np.clip(result.x, bounds[0][0], bounds[0][1])
+    masses = np.clip(result.x, bounds[0][0], bounds[0][1])
+    if np.allclose(positions[2], positions[3] * [1.0, -1.0, 1.0]):
+        # A mirror-symmetric aircraft gets mirror-symmetric wing masses: the optimiser leaves them
+        # ~1e-7 apart, enough to roll a symmetric flight off its symmetry plane.
+        masses[2] = masses[3] = 0.5 * (masses[2] + masses[3])
+    return masses

@@ -18,7 +18,7 @@ from ..model.particle_model import ParticleModel, assemble_particle_model, build
 from ..paths import cache_dir
 
 # Bump when the positions or the fit change in a way the definition's content does not show.
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 log = logging.getLogger(__name__)
 
 

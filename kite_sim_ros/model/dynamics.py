@@ -1,0 +1,301 @@
+"""Equations of motion of the kite, tether and winch (MODEL.md §6): ṗ = v, m v̇ = F, l̇_t = v_ro,
+v̇_ro = a. One numba function fills ẏ for a state y; the implicit residual is R = ẏ - f(y).
+
+State layout (n tether segments, N = n - 1 + 6 moving particles; free flight n = 0, N = 6):
+    y = [positions (N, 3) | velocities (N, 3) | l_t | v_ro]
+particles 0 .. n-2 are the tether's tp1 .. tp(n-1), then the kite's m0 .. m5 (m0 = tpn). The
+ground particle tp0 is fixed at the origin and not a state.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .aerodynamics import (body_axes, control_surface_angle, dihedral_axes, flow_angle,
+                           fuselage_drag, moment_couple, surface_force)
+from .atmosphere import air_density, wind_factor
+from .tether import (spring_damper_force, tether_particle_mass, tether_segment_drag,
+                     tether_segment_length, tether_segment_stiffness)
+from .winch import winch_acceleration
+
+GRAVITY = 9.81
+N_KITE = 6
+# Inputs of one step, an array the residual reads (set once per step, never inside it).
+IN_AILERON, IN_ELEVATOR, IN_RUDDER, IN_V_SET, IN_BRAKE = range(5)
+N_INPUTS = 5
+# Per-surface diagnostics the force evaluation writes: α_eff, C_L, C_D, C_M, |v_a,proj|.
+SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED = range(5)
+N_SURFACE_DIAG = 5
+# Scalars of the force evaluation: tether tension at the ground and at the kite, fuselage C_f.
+DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, DIAG_FUSELAGE_CF = range(3)
+N_DIAG = 3
+
+
+class ModelArrays(NamedTuple):
+    """Everything constant the equations need, as numba-friendly arrays and numbers."""
+    n_segments: int
+    kite_masses: np.ndarray        # (6,)
+    links: np.ndarray              # (13, 2) int
+    rest_lengths: np.ndarray       # (13,)
+    link_stiffness: float
+    link_damping: float
+    tether_diameter: float
+    tether_density: float
+    tether_drag_coefficient: float
+    tether_unit_stiffness: float
+    tether_unit_damping: float
+    tether_compression_factor: float
+    tables: np.ndarray             # (3, N, 3): wing, HT, VT [cl, cd, cm]
+    surface_area: np.ndarray       # (4,): right half, left half, HT, VT (single fin)
+    surface_chord: np.ndarray      # (4,) mean aerodynamic chords
+    surface_incidence: np.ndarray  # (4,) rad
+    flap_fraction: np.ndarray      # (4,)
+    dihedral: float                # wing dihedral, rad
+    fuselage_wetted_area: float    # 0: no fuselage
+    fuselage_form_factor: float
+    fuselage_length: float
+    v_ref: float
+    profile: int
+    z_ref: float
+    z0: float
+    alpha: float
+    k_profile: float
+    rho_0: float
+    gravity: float
+    winch: np.ndarray              # WinchParameters.packed()
+
+
+def state_size(n_segments: int) -> int:
+    """Length of y: positions and velocities of every moving particle, l_t and v_ro."""
+    return 6 * moving_particles(n_segments) + 2
+
+
+def moving_particles(n_segments: int) -> int:
+    """Tether particles tp1 .. tp(n-1) and the six kite particles."""
+    return max(n_segments - 1, 0) + N_KITE
+
+
+@njit(cache=True)
+def wind_velocity(z, m):
+    """Wind at height z, along +x_W (§5.4)."""
+    return m.v_ref * wind_factor(z, m.profile, m.z_ref, m.z0, m.alpha, m.k_profile)
+
+
+@njit(cache=True)
+def particle_masses(tether_length, m, masses):
+    """Masses of the moving particles (§5.5): inner tether particles m_tp, and m0 carrying the
+    kite's m0 plus half a tether particle (tpn is merged with it)."""
+    n = m.n_segments
+    ko = max(n - 1, 0)
+    m_tp = 0.0
+    if n > 0:
+        m_tp = tether_particle_mass(tether_segment_length(tether_length, n), m.tether_diameter,
+                                    m.tether_density)
+    for i in range(ko):
+        masses[i] = m_tp
+    for i in range(N_KITE):
+        masses[ko + i] = m.kite_masses[i]
+    masses[ko] += 0.5 * m_tp
+
+
+@njit(cache=True)
+def gravity_forces(masses, g, forces):
+    """Weight of every particle, -m g e_z (§5.7)."""
+    for i in range(masses.shape[0]):
+        forces[i, 2] -= masses[i] * g
+
+
+@njit(cache=True)
+def kite_link_forces(pos, vel, ko, m, buf, forces):
+    """The 13 spring-dampers of the kite, equally stiff in tension and compression (§5.1.2)."""
+    for k in range(m.links.shape[0]):
+        i, j = ko + m.links[k, 0], ko + m.links[k, 1]
+        spring_damper_force(pos[i], pos[j], vel[i], vel[j], m.rest_lengths[k],
+                            m.link_stiffness, m.link_damping, 1.0, buf)
+        for c in range(3):
+            forces[j, c] += buf[c]
+            forces[i, c] -= buf[c]
+
+
+@njit(cache=True)
+def tether_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
+    """The reeling tether (§5.5): n segments from the fixed ground particle to m0, springs and
+    dampers scaled with the segment length, perpendicular drag split to the segment ends.
+    Writes the tension at the ground and at the kite into diag."""
+    n = m.n_segments
+    l_s = tether_segment_length(tether_length, n)
+    k_s, k_d = tether_segment_stiffness(l_s, m.tether_unit_stiffness, m.tether_unit_damping)
+    wind_mid = buf[3:6]
+    for j in range(n):
+        a, b = j - 1, j        # particle indices of the segment's ends; a = -1 is the ground
+        p_a = origin if a < 0 else pos[a]
+        v_a = origin if a < 0 else vel[a]
+        spring_damper_force(p_a, pos[b], v_a, vel[b], l_s, k_s, k_d,
+                            m.tether_compression_factor, buf[0:3])
+        dx, dy, dz = p_a[0] - pos[b, 0], p_a[1] - pos[b, 1], p_a[2] - pos[b, 2]
+        tension = (buf[0] * dx + buf[1] * dy + buf[2] * dz) / math.sqrt(dx * dx + dy * dy + dz * dz)
+        if j == 0:
+            diag[DIAG_GROUND_FORCE] = tension
+        if j == n - 1:
+            diag[DIAG_KITE_TETHER_FORCE] = tension
+        for c in range(3):
+            forces[b, c] += buf[c]
+            if a >= 0:
+                forces[a, c] -= buf[c]
+        z_mid = 0.5 * (p_a[2] + pos[b, 2])
+        wind_mid[0], wind_mid[1], wind_mid[2] = wind_velocity(z_mid, m), 0.0, 0.0
+        tether_segment_drag(p_a, pos[b], v_a, vel[b], wind_mid, air_density(z_mid, m.rho_0),
+                            m.tether_diameter, m.tether_drag_coefficient, buf[0:3])
+        for c in range(3):
+            forces[b, c] += 0.5 * buf[c]
+            if a >= 0:
+                forces[a, c] += 0.5 * buf[c]
+
+
+@njit(cache=True)
+def apparent_wind(p, v, m, out):
+    """v_a = v_w(z) - v at a particle (§5.2)."""
+    out[0] = wind_velocity(p[2], m) - v[0]
+    out[1] = -v[1]
+    out[2] = -v[2]
+
+
+@njit(cache=True)
+def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
+    """Lift, drag and moment of the four surfaces, the moment couples on m1/m4 and the fuselage
+    drag (MODEL.md §3). `axes` (5, 3) receives e_x, e_y, e_z and the dihedral axes' scratch;
+    `surf` (4, N_SURFACE_DIAG) receives each surface's α_eff, C_L, C_D, C_M, |v_a,proj|."""
+    e_x, e_y, e_z, e_ys, e_zs = axes[0], axes[1], axes[2], axes[3], axes[4]
+    body_axes(pos[ko + 1], pos[ko + 2], pos[ko + 3], pos[ko + 4], e_x, e_y, e_z)
+    v_a = buf[0:3]
+    lift_axis = buf[3:6]
+    d14 = math.sqrt((pos[ko + 4, 0] - pos[ko + 1, 0]) ** 2 + (pos[ko + 4, 1] - pos[ko + 1, 1]) ** 2
+                    + (pos[ko + 4, 2] - pos[ko + 1, 2]) ** 2)
+    for s in range(4):
+        i = ko + 2 + s
+        apparent_wind(pos[i], vel[i], m, v_a)
+        rho = air_density(pos[i, 2], m.rho_0)
+        if s < 2:      # wing halves (s = 0 right, 1 left): dihedral axes, ailerons ±
+            side = 1.0 if s == 0 else -1.0
+            dihedral_axes(e_y, e_z, m.dihedral, side, e_ys, e_zs)
+            alpha, speed = flow_angle(v_a, e_x, e_zs)
+            alpha += control_surface_angle(side * inputs[IN_AILERON], m.flap_fraction[s])
+            table = m.tables[0]
+            for c in range(3):
+                lift_axis[c] = e_ys[c]
+        elif s == 2:   # horizontal tail: body axes, elevator
+            alpha, speed = flow_angle(v_a, e_x, e_z)
+            alpha += control_surface_angle(inputs[IN_ELEVATOR], m.flap_fraction[s])
+            table = m.tables[1]
+            for c in range(3):
+                lift_axis[c] = e_y[c]
+        else:          # vertical tail: sideslip in the xy plane, rudder (+ trailing edge left)
+            alpha, speed = flow_angle(v_a, e_x, e_y)
+            alpha -= control_surface_angle(inputs[IN_RUDDER], m.flap_fraction[s])
+            table = m.tables[2]
+            for c in range(3):
+                lift_axis[c] = -e_z[c]
+        alpha += m.surface_incidence[s]
+        cl, cd, cm = surface_force(v_a, lift_axis, alpha, speed, rho, m.surface_area[s], table,
+                                   forces[i])
+        moment = 0.5 * rho * speed * speed * m.surface_area[s] * cm * m.surface_chord[s]
+        if s < 2:
+            moment *= math.cos(m.dihedral)
+            moment_couple(moment, e_z, d14, forces[ko + 1], forces[ko + 4])
+        elif s == 2:
+            moment_couple(moment, e_z, d14, forces[ko + 1], forces[ko + 4])
+        else:
+            moment_couple(moment, e_y, d14, forces[ko + 1], forces[ko + 4])
+        surf[s, SURF_ALPHA], surf[s, SURF_CL], surf[s, SURF_CD] = alpha, cl, cd
+        surf[s, SURF_CM], surf[s, SURF_SPEED] = cm, speed
+
+
+@njit(cache=True)
+def particle_forces(y, inputs, m, w):
+    """Total force on every moving particle into w.forces; fills the diagnostics too."""
+    n_p = w.masses.shape[0]
+    pos = y[0:3 * n_p].reshape((n_p, 3))
+    vel = y[3 * n_p:6 * n_p].reshape((n_p, 3))
+    tether_length = y[6 * n_p]
+    ko = n_p - N_KITE
+    w.forces[:, :] = 0.0
+    particle_masses(tether_length, m, w.masses)
+    gravity_forces(w.masses, m.gravity, w.forces)
+    kite_link_forces(pos, vel, ko, m, w.buf, w.forces)
+    w.diag[:] = 0.0
+    if m.n_segments > 0:
+        tether_forces(pos, vel, tether_length, m, w.origin, w.buf, w.forces, w.diag)
+    kite_air_forces(pos, vel, ko, inputs, m, w)
+
+
+@njit(cache=True)
+def kite_air_forces(pos, vel, ko, inputs, m, w):
+    """The surfaces' forces and couples and the fuselage drag, added into w.forces."""
+    kite_aerodynamic_forces(pos, vel, ko, inputs, m, w.axes, w.buf, w.forces, w.surfaces)
+    if m.fuselage_wetted_area > 0.0:
+        apparent_wind(pos[ko], vel[ko], m, w.buf[0:3])
+        w.diag[DIAG_FUSELAGE_CF] = fuselage_drag(
+            w.buf[0:3], air_density(pos[ko, 2], m.rho_0), m.fuselage_wetted_area,
+            m.fuselage_form_factor, m.fuselage_length, w.forces[ko])
+
+
+@njit(cache=True)
+def kite_air_force_total(y, inputs, m, w, out):
+    """Sum of the aerodynamic forces on the kite (surfaces and fuselage), into out (3,)."""
+    n_p = w.masses.shape[0]
+    pos = y[0:3 * n_p].reshape((n_p, 3))
+    vel = y[3 * n_p:6 * n_p].reshape((n_p, 3))
+    ko = n_p - N_KITE
+    w.forces[:, :] = 0.0
+    kite_air_forces(pos, vel, ko, inputs, m, w)
+    out[:] = 0.0
+    for i in range(ko, n_p):
+        for c in range(3):
+            out[c] += w.forces[i, c]
+
+
+@njit(cache=True)
+def state_derivative(y, inputs, m, w, yd):
+    """ẏ = f(y) (§5.7-5.8): velocities, accelerations F/m, and the winch (§5b). Allocation-free."""
+    particle_forces(y, inputs, m, w)
+    n_p = w.masses.shape[0]
+    for i in range(n_p):
+        for c in range(3):
+            yd[3 * i + c] = y[3 * n_p + 3 * i + c]
+            yd[3 * n_p + 3 * i + c] = w.forces[i, c] / w.masses[i]
+    v_ro = y[6 * n_p + 1]
+    if m.n_segments > 0:
+        yd[6 * n_p] = v_ro
+        yd[6 * n_p + 1] = winch_acceleration(v_ro, inputs[IN_V_SET], w.diag[DIAG_GROUND_FORCE],
+                                             inputs[IN_BRAKE] > 0.5, m.winch)
+    else:
+        yd[6 * n_p] = 0.0
+        yd[6 * n_p + 1] = 0.0
+
+
+@njit(cache=True)
+def implicit_residual(y, yd, inputs, m, w, res):
+    """R(t, y, ẏ) = ẏ - f(y) (§5.8), into res."""
+    state_derivative(y, inputs, m, w, res)
+    for k in range(res.shape[0]):
+        res[k] = yd[k] - res[k]
+
+
+class Workspace(NamedTuple):
+    """Preallocated buffers of one model evaluation (and its diagnostics)."""
+    forces: np.ndarray     # (N, 3)
+    masses: np.ndarray     # (N,)
+    buf: np.ndarray        # (6,) scratch
+    axes: np.ndarray       # (5, 3) e_x, e_y, e_z, wing-half axes
+    surfaces: np.ndarray   # (4, N_SURFACE_DIAG)
+    diag: np.ndarray       # (N_DIAG,)
+    origin: np.ndarray     # (3,) zeros: the ground particle
+
+
+def make_workspace(n_segments: int) -> Workspace:
+    n_p = moving_particles(n_segments)
+    return Workspace(np.zeros((n_p, 3)), np.zeros(n_p), np.zeros(6), np.zeros((5, 3)),
+                     np.zeros((4, N_SURFACE_DIAG)), np.zeros(N_DIAG), np.zeros(3))

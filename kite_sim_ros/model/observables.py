@@ -1,0 +1,101 @@
+"""What a user observes of the particle system (MODEL.md §1, §7): attitude and body rates from
+the particles, air-relative angles, kite forces and coefficients, position on the wind window,
+power. Plain numpy: evaluated once per step, not inside the solver."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+# world (wind frame: x downwind, y left, z up) from the north-east-down-like frame of the Euler
+# angles, whose north is downwind
+WORLD_FROM_NED = np.diag([1.0, -1.0, -1.0])
+
+
+def orthonormal_body_frame(kite_positions: np.ndarray) -> np.ndarray:
+    """World-from-body rotation from the particles (eq 5.33-5.35), orthonormalised: e_x from m4
+    to m1, e_z normal to e_x and the m3→m2 span line, e_y = e_z × e_x."""
+    e_x = kite_positions[1] - kite_positions[4]
+    e_x /= np.linalg.norm(e_x)
+    span = kite_positions[2] - kite_positions[3]
+    e_z = np.cross(e_x, span)
+    e_z /= np.linalg.norm(e_z)
+    return np.column_stack([e_x, np.cross(e_z, e_x), e_z])
+
+
+def quaternion_wxyz(attitude: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation matrix."""
+    x, y, z, w = Rotation.from_matrix(attitude).as_quat()
+    return np.array([w, x, y, z])
+
+
+def tait_bryan_angles(attitude: np.ndarray) -> np.ndarray:
+    """Roll φ, pitch θ, yaw ψ (rad, aircraft ZYX) of FRD relative to north-east-down, with north
+    = downwind x_W and down = -z_W; a kite facing upwind has ψ = ±π."""
+    yaw, pitch, roll = Rotation.from_matrix(WORLD_FROM_NED @ attitude).as_euler("ZYX")
+    return np.array([roll, pitch, yaw])
+
+
+def body_rates(kite_positions, kite_velocities, attitude) -> np.ndarray:
+    """p, q, r (rad/s, FRD): the ω fitting v_i - v_0 = ω × (p_i - p_0) in least squares."""
+    r = kite_positions[1:] - kite_positions[0]
+    dv = kite_velocities[1:] - kite_velocities[0]
+    # ω × r = -[r]× ω, stacked for every particle
+    a = np.zeros((3 * len(r), 3))
+    for i, (x, y, z) in enumerate(r):
+        a[3 * i:3 * i + 3] = -np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    omega, *_ = np.linalg.lstsq(a, dv.ravel(), rcond=None)
+    return attitude.T @ omega
+
+
+def air_relative_angles(apparent_wind, attitude):
+    """Airspeed, α = atan2(w, u) and β = asin(v / V) of the air-relative velocity -v_a in FRD."""
+    u, v, w = attitude.T @ (-np.asarray(apparent_wind))
+    speed = math.sqrt(u * u + v * v + w * w)
+    if speed == 0.0:
+        return 0.0, 0.0, 0.0
+    return speed, math.atan2(w, u), math.asin(max(-1.0, min(1.0, v / speed)))
+
+
+def lift_and_drag(force, apparent_wind):
+    """The aerodynamic force split into drag along v_a and lift across it (magnitudes)."""
+    speed = np.linalg.norm(apparent_wind)
+    if speed == 0.0:
+        return 0.0, 0.0
+    along = force @ apparent_wind / speed
+    return float(np.linalg.norm(force - along * apparent_wind / speed)), float(along)
+
+
+def equivalent_tether_drag_coefficient(tether_cd, tether_length, tether_diameter, wing_area,
+                                       factor=0.32):
+    """C_D,t,eq = 0.32 C_D,t l_t d_t / S (eq 7.1; the literature's usual factor is 0.25)."""
+    return factor * tether_cd * tether_length * tether_diameter / wing_area
+
+
+def power_harvesting_factor(power, rho, wind_speed, wing_area):
+    """ζ = P / (½ rho v_w³ S) (eq 2.2)."""
+    flux = 0.5 * rho * wind_speed**3 * wing_area
+    return power / flux if flux > 0.0 else 0.0
+
+
+def wind_window_position(position):
+    """Elevation and azimuth (> 0 towards +y_W, left looking downwind) of a point, and the
+    distance from the ground station."""
+    x, y, z = position
+    return math.atan2(z, math.hypot(x, y)), math.atan2(y, x), float(np.linalg.norm(position))
+
+
+def course_angle(position, velocity):
+    """Direction of flight on the wind-window sphere: 0 straight up towards the zenith, π/2
+    towards increasing azimuth (left looking downwind)."""
+    elevation, azimuth, _ = wind_window_position(position)
+    e_up = np.array([-math.sin(elevation) * math.cos(azimuth), -math.sin(elevation) * math.sin(azimuth),
+                     math.cos(elevation)])
+    e_az = np.array([-math.sin(azimuth), math.cos(azimuth), 0.0])
+    return math.atan2(velocity @ e_az, velocity @ e_up)
+
+
+def body_frame_positions(kite_positions, attitude) -> np.ndarray:
+    """Kite particles relative to m0 in the (orthonormalised) body frame."""
+    return (kite_positions - kite_positions[0]) @ attitude

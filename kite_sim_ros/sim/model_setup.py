@@ -1,0 +1,57 @@
+"""Turn a kite definition, environment, tether and winch into the arrays the equations take."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..io.aero_files import surface_table
+from ..model.aerodynamics import fuselage_form_factor, fuselage_wetted_area
+from ..model.atmosphere import Environment
+from ..model.dynamics import GRAVITY, ModelArrays
+from ..model.geometry import mean_aerodynamic_chord, planform_area
+from ..model.kite import KiteDefinition
+from ..model.particle_model import ParticleModel
+from ..model.tether import COMPRESSION_STIFFNESS_FACTOR, TetherParameters
+from ..model.winch import WinchParameters
+
+LINK_STIFFNESS = 5e7   # N/m (thesis §5.1.2)
+LINK_DAMPING = 100.0   # N s/m
+
+
+def build_model_arrays(kite: KiteDefinition, particles: ParticleModel, environment: Environment,
+                       tether: TetherParameters | None, winch: WinchParameters,
+                       link_stiffness: float = LINK_STIFFNESS,
+                       link_damping: float = LINK_DAMPING) -> ModelArrays:
+    """The constant part of the equations of motion; tether None is free flight."""
+    tables = np.stack([surface_table(kite, s).coefficients() for s in kite.SURFACES])
+    wing, ht, vt = kite.wing, kite.ht, kite.vt
+    half_wing = planform_area(wing) / 2.0
+    mac = [mean_aerodynamic_chord(s.root_chord, s.taper) for s in (wing, wing, ht, vt)]
+    incidence = [math.radians(s.incidence_deg) for s in (wing, wing, ht, vt)]
+    flaps = [s.control.chord_pct / 100.0 for s in (wing, wing, ht, vt)]
+    if kite.fuselage is not None:
+        f = kite.fuselage
+        fuselage = (fuselage_wetted_area(f.top_area, f.side_area),
+                    fuselage_form_factor(f.length, f.max_diameter), f.length)
+    else:
+        fuselage = (0.0, 1.0, 1.0)
+    t = tether or TetherParameters()
+    profile, z_ref, z0, alpha, k = environment.profile_parameters()
+    return ModelArrays(
+        n_segments=tether.segments if tether is not None else 0,
+        kite_masses=np.array(particles.masses, dtype=float),
+        links=np.ascontiguousarray(particles.links, dtype=np.int64),
+        rest_lengths=np.array(particles.rest_lengths, dtype=float),
+        link_stiffness=float(link_stiffness), link_damping=float(link_damping),
+        tether_diameter=t.diameter, tether_density=t.density,
+        tether_drag_coefficient=t.drag_coefficient, tether_unit_stiffness=t.unit_stiffness,
+        tether_unit_damping=t.unit_damping, tether_compression_factor=COMPRESSION_STIFFNESS_FACTOR,
+        tables=np.ascontiguousarray(tables),
+        surface_area=np.array([half_wing, half_wing, planform_area(ht), planform_area(vt)]),
+        surface_chord=np.array(mac), surface_incidence=np.array(incidence),
+        flap_fraction=np.array(flaps), dihedral=math.radians(wing.dihedral_deg),
+        fuselage_wetted_area=fuselage[0], fuselage_form_factor=fuselage[1],
+        fuselage_length=fuselage[2],
+        v_ref=environment.v_ref, profile=profile, z_ref=z_ref, z0=z0, alpha=alpha, k_profile=k,
+        rho_0=environment.rho_0, gravity=GRAVITY, winch=winch.packed())

@@ -1,0 +1,210 @@
+"""The Simulator API: build from a kite definition, environment, tether, initial state and solver
+settings; step(dt, inputs) -> Observation; reset(). No ROS here (DESIGN.md §1)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control.winch_force import ForcePIGains, ForceToSpeedPI
+from ..io.kite_files import load_kite
+from ..io.schema import ConfigError
+from ..io.winch_file import load_winch
+from ..model import observables as obs
+from ..model.atmosphere import Environment, air_density
+from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, IN_AILERON, IN_BRAKE,
+                              IN_RUDDER, IN_V_SET, N_INPUTS, N_KITE,
+                              SURF_ALPHA, SURF_CD, SURF_CL, SURF_CM, SURF_SPEED,
+                              implicit_residual, kite_air_force_total, make_workspace,
+                              moving_particles,
+                              particle_forces, state_derivative, wind_velocity)
+from ..model.geometry import planform_area
+from ..model.kite import KiteDefinition
+from ..model.mass import INERTIA_NAMES, particle_mass_properties
+from ..model.tether import TetherParameters
+from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
+from .initial_state import InitialState, initial_state
+from .model_setup import LINK_DAMPING, LINK_STIFFNESS, build_model_arrays
+from .observation import Observation, SurfaceState
+from .particle_cache import load_particle_model
+from .solvers import SolverSettings, StepStatistics, Stepper
+
+PARTICLE_NAMES = ("m0", "m1", "m2", "m3", "m4", "m5")
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """One step's commands: deflections (rad, MODEL.md §1 signs) and a winch set point, either
+    a reel-out speed (m/s; |v| below the brake speed holds the drum) or a tether force (N)."""
+    aileron: float = 0.0
+    elevator: float = 0.0
+    rudder: float = 0.0
+    winch_speed: float | None = 0.0
+    winch_force: float | None = None
+
+    def validate(self) -> None:
+        for name in ("aileron", "elevator", "rudder"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"Inputs.{name} must be a finite number (got {value!r})")
+        speed, force = self.winch_speed, self.winch_force
+        if (speed is None) == (force is None):
+            raise ValueError("Inputs: give exactly one of winch_speed and winch_force")
+        value = speed if speed is not None else force
+        if not math.isfinite(value):
+            raise ValueError(f"Inputs: the winch set point must be finite (got {value!r})")
+
+
+class Simulator:
+    """A kite on its tether (or in free flight), stepped by Assimulo's Radau5."""
+
+    def __init__(self, kite: KiteDefinition | str = "ap2", environment: Environment = Environment(),
+                 tether: TetherParameters | None = TetherParameters(),
+                 initial: InitialState = InitialState(), solver: SolverSettings = SolverSettings(),
+                 winch: WinchParameters | None = None, force_gains: ForcePIGains = ForcePIGains(),
+                 link_stiffness: float = LINK_STIFFNESS, link_damping: float = LINK_DAMPING):
+        self.kite = load_kite(kite) if isinstance(kite, str) else kite
+        missing = [s for s in KiteDefinition.SURFACES if getattr(self.kite, s).aero_table is None]
+        if missing:
+            raise ConfigError(f"kite {self.kite.name}", f"{missing[0]}.aero_table",
+                              "the simulator needs an aero table for every surface")
+        self.environment, self.tether, self.initial = environment, tether, initial
+        self.solver_settings = solver
+        self.force_pi = ForceToSpeedPI(force_gains)
+        self.winch = winch or load_winch()
+        self.particles, _ = load_particle_model(self.kite)
+        self.model = build_model_arrays(self.kite, self.particles, environment, tether, self.winch,
+                                        link_stiffness, link_damping)
+        self.n_segments = self.model.n_segments
+        self.n_particles = moving_particles(self.n_segments)
+        self._work = make_workspace(self.n_segments)
+        self._report = make_workspace(self.n_segments)
+        self._inputs = np.zeros(N_INPUTS)
+        self._yd = np.zeros(6 * self.n_particles + 2)
+        self.wing_area = planform_area(self.kite.wing)
+        self.limits = np.radians([self.kite.wing.control.max_deflection_deg,
+                                  self.kite.ht.control.max_deflection_deg,
+                                  self.kite.vt.control.max_deflection_deg])
+        self.reset()
+
+    # -- the model as the solver sees it ------------------------------------------------------
+    def _rhs(self, y):
+        state_derivative(y, self._inputs, self.model, self._work, self._yd)
+        return self._yd
+
+    def _residual(self, y, yd):
+        implicit_residual(y, yd, self._inputs, self.model, self._work, self._yd)
+        return self._yd
+
+    def reset(self) -> Observation:
+        """Back to the initial state; returns its observation."""
+        self.time = 0.0
+        self._y0 = initial_state(self.model, self.particles.positions, self.initial)
+        self._v_set = 0.0 if self.tether is None else float(self.initial.reel_out_speed)
+        self._braking = self.tether is not None and brake_engaged(self._v_set, True, self.winch)
+        self.force_pi.reset()
+        self._inputs[:] = 0.0
+        self._inputs[IN_V_SET], self._inputs[IN_BRAKE] = self._v_set, float(self._braking)
+        self.stepper = Stepper(self._rhs, self._residual, 0.0, self._y0, self.solver_settings,
+                               3 * self.n_particles)
+        self.crashed, self.crash_particle = False, ""
+        self.observation = self._observe(self._y0, StepStatistics(), 0)
+        return self.observation
+
+    # -- once per step: commands -> the residual's input array --------------------------------
+    def _winch_set_speed(self, inputs: Inputs, dt: float) -> float:
+        if inputs.winch_force is None:
+            self.force_pi.reset()
+            wanted = inputs.winch_speed
+        else:
+            force = self.observation.tether_force_ground
+            wanted = self.force_pi.calc_output(force, inputs.winch_force, dt)
+            self.force_pi.update(force, inputs.winch_force, dt)
+        return rate_limited_set_speed(wanted, self._v_set, dt, self.winch)
+
+    def _apply(self, inputs: Inputs, dt: float) -> int:
+        wanted = np.array([inputs.aileron, inputs.elevator, inputs.rudder])
+        applied = np.clip(wanted, -self.limits, self.limits)
+        self._inputs[IN_AILERON:IN_RUDDER + 1] = applied
+        if self.tether is not None:
+            self._v_set = self._winch_set_speed(inputs, dt)
+            self._braking = brake_engaged(self._v_set, self._braking, self.winch)
+            self._inputs[IN_V_SET], self._inputs[IN_BRAKE] = self._v_set, float(self._braking)
+        return int(np.count_nonzero(applied != wanted))
+
+    def step(self, dt: float, inputs: Inputs = Inputs()) -> Observation:
+        """Advance by dt with these commands (held over the step). After a crash the state is
+        frozen until reset(); a solver failure that retries cannot mend is reported in
+        observation.solver and the state stays at the last good one."""
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt must be a positive number of seconds (got {dt!r})")
+        inputs.validate()
+        if self.crashed:
+            return self.observation
+        clamped = self._apply(inputs, dt)
+        stats = self.stepper.advance(self.time + dt)
+        if not stats.failed:
+            self.time = self.stepper.t
+        self.observation = self._observe(self.stepper.y, stats, clamped)
+        return self.observation
+
+    # -- observation --------------------------------------------------------------------------
+    def _observe(self, y: np.ndarray, stats: StepStatistics, clamped: int) -> Observation:
+        n_p, ko = self.n_particles, self.n_particles - N_KITE
+        pos = y[:3 * n_p].reshape(n_p, 3).copy()
+        vel = y[3 * n_p:6 * n_p].reshape(n_p, 3).copy()
+        kite_p, kite_v = pos[ko:], vel[ko:]
+        w = self._report
+        aero = np.zeros(3)
+        kite_air_force_total(y, self._inputs, self.model, w, aero)
+        particle_forces(y, self._inputs, self.model, w)
+        attitude = obs.orthonormal_body_frame(kite_p)
+        wind = np.array([wind_velocity(kite_p[0, 2], self.model), 0.0, 0.0])
+        v_a = wind - kite_v[0]
+        airspeed, alpha, beta = obs.air_relative_angles(v_a, attitude)
+        rho = air_density(kite_p[0, 2], self.model.rho_0)
+        lift, drag = obs.lift_and_drag(aero, v_a)
+        q_s = 0.5 * rho * airspeed**2 * self.wing_area
+        cl, cd = (lift / q_s, drag / q_s) if q_s > 0 else (0.0, 0.0)
+        tether_length, v_ro = float(y[-2]), float(y[-1])
+        cd_t = 0.0
+        if self.tether is not None:
+            cd_t = obs.equivalent_tether_drag_coefficient(
+                self.tether.drag_coefficient, tether_length, self.tether.diameter, self.wing_area)
+        f_ground = float(w.diag[DIAG_GROUND_FORCE])
+        power = f_ground * v_ro
+        elevation, azimuth, distance = obs.wind_window_position(kite_p[0])
+        masses = self.particles.masses
+        total, inertia, cg_b = particle_mass_properties(masses, obs.body_frame_positions(kite_p, attitude))
+        low = int(np.argmin(pos[:, 2]))
+        if not self.crashed and pos[low, 2] <= 0.0:
+            self.crashed = True
+            self.crash_particle = (PARTICLE_NAMES[low - ko] if low >= ko else f"tp{low + 1}")
+        tether = (np.vstack([np.zeros((1, 3)), pos[:ko], kite_p[:1]]) if self.tether is not None
+                  else kite_p[:1])
+        return Observation(
+            time=self.time, particle_positions=pos, particle_velocities=vel,
+            tether_positions=tether, kite_positions=kite_p.copy(), position=kite_p[0].copy(),
+            velocity=kite_v[0].copy(), cg_position=masses @ kite_p / masses.sum(),
+            attitude=attitude, quaternion=obs.quaternion_wxyz(attitude),
+            euler=obs.tait_bryan_angles(attitude), body_rates=obs.body_rates(kite_p, kite_v, attitude),
+            wind=wind, airspeed=airspeed, angle_of_attack=alpha, sideslip=beta, aero_force=aero,
+            lift=lift, drag=drag, lift_coefficient=cl, drag_coefficient=cd,
+            lift_to_drag=lift / drag if drag > 0 else 0.0,
+            lift_to_drag_with_tether=cl / (cd + cd_t) if cd + cd_t > 0 else 0.0,
+            surfaces=[SurfaceState(*(float(w.surfaces[s, k]) for k in
+                                     (SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED)))
+                      for s in range(4)],
+            deflections=self._inputs[IN_AILERON:IN_RUDDER + 1].copy(),
+            tether_force_ground=f_ground, tether_force_kite=float(w.diag[DIAG_KITE_TETHER_FORCE]),
+            tether_length=tether_length, reel_out_speed=v_ro, winch_set_speed=self._v_set,
+            braking=bool(self._braking), power=power,
+            power_harvesting_factor=obs.power_harvesting_factor(power, rho, wind[0], self.wing_area),
+            elevation=elevation, azimuth=azimuth, distance=distance,
+            course=obs.course_angle(kite_p[0], kite_v[0]), height=float(kite_p[0, 2]),
+            mass_properties={"mass": float(total), **dict(zip(INERTIA_NAMES, map(float, inertia))),
+                             "cg": cg_b},
+            solver=stats, crashed=self.crashed, crash_particle=self.crash_particle,
+            inputs_clamped=clamped)
+

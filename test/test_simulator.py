@@ -1,0 +1,300 @@
+"""The Simulator against physics (issue 4 acceptance): free fall and energy, symmetry, control
+and stability signs, glide ratio = L/D, rigidity under load, winch tracking, bad input."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from kite_sim_ros.io.kite_files import load_kite
+from kite_sim_ros.io.schema import ConfigError
+from kite_sim_ros.model.atmosphere import Environment
+from kite_sim_ros.model.dynamics import N_KITE
+from kite_sim_ros.sim.initial_state import InitialState
+from kite_sim_ros.sim.simulator import Inputs, Simulator
+from kite_sim_ros.sim.solvers import SolverSettings
+from kite_sim_ros.sim.trim import glide_trim
+
+DT = 0.02
+STILL_AIR = Environment(v_ref=0.0, profile="uniform")
+CASE_1 = Environment(v_ref=35.0, z_ref=6.0)            # thesis §7.1 case 1
+
+
+def run(sim, seconds, inputs=Inputs()):
+    return [sim.step(DT, inputs) for _ in range(int(round(seconds / DT)))]
+
+
+def energy(sim, obs):
+    """Kinetic + potential + link strain energy of the kite particles."""
+    m = sim.particles.masses
+    kinetic = 0.5 * np.sum(m * np.sum(obs.particle_velocities**2, axis=1))
+    potential = np.sum(m * 9.81 * obs.kite_positions[:, 2])
+    p, links = obs.kite_positions, sim.particles.links
+    stretch = np.linalg.norm(p[links[:, 0]] - p[links[:, 1]], axis=1) - sim.particles.rest_lengths
+    return kinetic + potential + 0.5 * sim.model.link_stiffness * np.sum(stretch**2)
+
+
+TRIM_AIRSPEED = {"ap2": 22.0, "sgs136": 25.0}
+
+
+def trimmed_glider(kite="ap2", airspeed=None, environment=STILL_AIR):
+    """A simulator starting in a steady glide, and the elevator that holds it."""
+    probe = Simulator(kite, environment=environment, tether=None)
+    initial, elevator = glide_trim(probe.model, probe.particles,
+                                   airspeed=airspeed or TRIM_AIRSPEED[kite], wind=environment.v_ref)
+    return Simulator(kite, environment=environment, tether=None, initial=initial), elevator
+
+
+# --- conservation ------------------------------------------------------------------------------
+
+def test_in_a_vacuum_without_damping_the_kite_falls_at_g_and_keeps_its_energy():
+    sim = Simulator("ap2", environment=Environment(rho_0=0.0), tether=None,
+                    initial=InitialState(height=1000.0, pitch_deg=10.0, roll_deg=20.0,
+                                         velocity=(5.0, -3.0, 2.0)),
+                    link_damping=0.0, solver=SolverSettings(rtol=1e-8, atol_position=1e-8,
+                                                            atol_velocity=1e-8))
+    start = sim.observation
+    e0 = energy(sim, start)
+    history = run(sim, 10.0, Inputs(winch_speed=0.0))
+    end = history[-1]
+    t = end.time
+    assert t == pytest.approx(10.0)
+    cg0 = sim.particles.masses @ start.kite_positions / sim.particles.masses.sum()
+    cg = sim.particles.masses @ end.kite_positions / sim.particles.masses.sum()
+    expected = cg0 + np.array([5.0, -3.0, 2.0]) * t + np.array([0, 0, -0.5 * 9.81 * t * t])
+    np.testing.assert_allclose(cg, expected, atol=1e-4)
+    kinetic = 0.5 * sim.particles.masses.sum() * np.sum(end.velocity**2)
+    drift = max(abs(energy(sim, o) - e0) for o in history[::25])
+    assert drift < 1e-3 * kinetic
+
+
+# --- symmetry ----------------------------------------------------------------------------------
+
+def test_symmetric_start_and_wind_stay_symmetric():
+    sim = Simulator("ap2")
+    history = run(sim, 5.0)
+    scale = max(np.abs(o.particle_positions).max() for o in history)
+    on_plane = [i for i in range(sim.n_particles) if i - (sim.n_particles - N_KITE) not in (2, 3)]
+    lateral = max(np.abs(o.particle_positions[on_plane, 1]).max() for o in history)
+    mirror = max(abs(o.kite_positions[2, 1] + o.kite_positions[3, 1]) for o in history)
+    assert lateral < 1e-6 * scale and mirror < 1e-6 * scale
+    roll = max(abs(o.euler[0]) for o in history)
+    yaw = max(abs(abs(o.euler[2]) - math.pi) for o in history)
+    assert roll < 1e-6 and yaw < 1e-6
+    assert all(abs(o.body_rates[0]) < 1e-6 and abs(o.body_rates[2]) < 1e-6 for o in history)
+
+
+# --- signs -------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def glider():
+    return trimmed_glider()
+
+
+def response(glider, seconds, initial=None, **deflection):
+    sim, elevator = glider
+    sim = Simulator(sim.kite, environment=sim.environment, tether=None, initial=initial or sim.initial)
+    deflection["elevator"] = elevator + deflection.get("elevator", 0.0)
+    return run(sim, seconds, Inputs(**deflection))
+
+
+def test_the_trimmed_glider_is_steady(glider):
+    history = response(glider, 2.0)
+    assert max(np.abs(o.body_rates).max() for o in history) < 1e-3
+    assert np.ptp([o.airspeed for o in history]) < 0.05
+
+
+@pytest.mark.parametrize("surface,rate,name", [("aileron", 0, "roll"), ("elevator", 1, "pitch"),
+                                               ("rudder", 2, "yaw")])
+def test_positive_deflections_give_negative_rates(glider, surface, rate, name):
+    # Table 5.7: +aileron rolls left, +elevator pitches nose down, +rudder yaws nose left.
+    history = response(glider, 0.3, **{surface: math.radians(5.0)})
+    assert history[-1].body_rates[rate] < -0.02, name
+    opposite = response(glider, 0.3, **{surface: math.radians(-5.0)})
+    assert opposite[-1].body_rates[rate] > 0.02, name
+
+
+@pytest.mark.parametrize("pitch_deg", [5.0, -15.0])
+def test_positive_angle_of_attack_lifts_upward(pitch_deg):
+    # at rest, facing a level 20 m/s wind: the angle of attack is the pitch
+    sim = Simulator("ap2", environment=Environment(v_ref=20.0, profile="uniform"), tether=None,
+                    initial=InitialState(height=100.0, pitch_deg=pitch_deg))
+    o = sim.observation
+    assert o.angle_of_attack == pytest.approx(math.radians(pitch_deg), abs=1e-9)
+    wing = o.surfaces[0]
+    # the wing (4° incidence, zero lift near -4°) lifts at +5°, pushes down at -15°
+    assert (wing.cl > 0) == (pitch_deg > 0)
+    assert (o.aero_force[2] > 0) == (pitch_deg > 0)
+    assert o.aero_force[0] > 0                                # drag is downwind
+
+
+def test_a_slower_glide_flies_at_more_lift_held_by_up_elevator(glider):
+    sim, elevator = glider
+    slow, slow_elevator = trimmed_glider(airspeed=18.0)
+    assert slow.observation.angle_of_attack > sim.observation.angle_of_attack
+    assert slow.observation.lift_coefficient > sim.observation.lift_coefficient
+    assert slow_elevator < elevator                           # trailing edge further up
+
+
+def test_sideslip_is_turned_back_by_the_fin(glider):
+    # the nose 5° left of the flight path: air from the right, β > 0; the fin yaws it right
+    initial = dataclasses.replace(glider[0].initial, yaw_deg=-5.0)
+    history = response(glider, 4.0, initial=initial)
+    first = Simulator(glider[0].kite, environment=STILL_AIR, tether=None, initial=initial).observation
+    assert first.sideslip > math.radians(4.0)
+    assert history[5].body_rates[2] > 0.01                   # yaw rate to the right
+    # a damped (Dutch-roll) oscillation: the last second's swing is a fraction of the start
+    assert max(abs(o.sideslip) for o in history[-50:]) < 0.25 * first.sideslip
+
+
+def test_a_pitch_disturbance_decays(glider):
+    initial = dataclasses.replace(glider[0].initial, pitch_deg=glider[0].initial.pitch_deg + 3.0)
+    trim_alpha = glider[0].observation.angle_of_attack
+    history = response(glider, 3.0, initial=initial)
+    early = max(abs(o.angle_of_attack - trim_alpha) for o in history[:25])
+    late = max(abs(o.angle_of_attack - trim_alpha) for o in history[-25:])
+    assert early > math.radians(2.0) and late < 0.3 * early
+
+
+# --- glide -------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kite", ["ap2", "sgs136"])
+def test_steady_glide_ratio_equals_lift_to_drag(kite):
+    sim, elevator = trimmed_glider(kite, environment=Environment(v_ref=6.92, profile="uniform"))
+    history = run(sim, 4.0, Inputs(elevator=elevator))
+    o = history[-1]
+    air = o.velocity - o.wind
+    glide_ratio = math.hypot(air[0], air[1]) / -air[2]
+    assert glide_ratio == pytest.approx(o.lift_to_drag, rel=0.03)
+    assert glide_ratio > 10
+
+
+# --- rigidity, tethered case 1 ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def case_1():
+    sim = Simulator("ap2", environment=CASE_1)
+    return sim, [sim.observation] + run(sim, 60.0)
+
+
+def test_case_1_runs_a_minute_without_an_unrecovered_solver_failure(case_1):
+    _, history = case_1
+    assert not any(o.solver.failed for o in history)
+    assert not any(o.crashed for o in history)
+    assert history[-1].time == pytest.approx(60.0)
+
+
+def test_case_1_the_kite_stays_rigid(case_1):
+    sim, history = case_1
+    first = history[0].mass_properties
+    loaded = [o for o in history if o.time <= 30.0]
+    weight = sim.particles.masses.sum() * 9.81
+    assert max(o.lift for o in loaded) > 15 * weight           # the thesis saw up to 18x
+    for name in ("Ixx", "Iyy", "Izz"):
+        change = max(abs(o.mass_properties[name] / first[name] - 1) for o in loaded)
+        assert change < 1e-3, name                             # thesis: < 0.05 %
+    shift = np.array([o.mass_properties["cg"] - first["cg"] for o in loaded])
+    assert np.abs(shift[:, 0]).max() < 1e-3                    # thesis: x_cg <= 0.4 mm
+    assert np.abs(shift[:, 1]).max() < 1e-6
+    # m0..m4 are coplanar, so only the slanted links to the fin particle carry loads normal to
+    # that plane: the cg sags elastically, in proportion to the lift, by millimetres
+    lift = np.array([o.lift for o in loaded])
+    slope, _ = np.polyfit(lift, shift[:, 2], 1)
+    assert np.corrcoef(lift, shift[:, 2])[0, 1] < -0.99
+    assert 0.0 < -slope < 2e-6                                 # less than 2 mm per kN of lift
+
+
+# --- winch -------------------------------------------------------------------------------------
+
+def test_a_reel_out_speed_set_point_is_tracked():
+    sim = Simulator("ap2", environment=CASE_1)
+    history = run(sim, 6.0, Inputs(winch_speed=4.0))
+    steady = history[-25:]
+    force = np.mean([o.tether_force_ground for o in steady])
+    speed = np.mean([o.reel_out_speed for o in steady])
+    assert force > 500.0
+    assert speed == pytest.approx(4.0, rel=0.02)
+    assert speed > 4.0                     # the tether drags the drum past synchronous speed
+    assert np.mean([o.power for o in steady]) > 0
+
+
+def test_braked_winch_holds_the_tether():
+    sim = Simulator("ap2", environment=CASE_1)
+    history = run(sim, 3.0, Inputs(winch_speed=0.0))
+    assert all(o.braking for o in history)
+    assert abs(history[-1].tether_length - 150.0) < 0.05
+
+
+# --- ground and bad input ------------------------------------------------------------------------
+
+def test_reaching_the_ground_is_a_crash_and_freezes_the_state():
+    sim = Simulator("ap2", environment=Environment(rho_0=0.0), tether=None,
+                    initial=InitialState(height=2.0))
+    history = run(sim, 1.0)
+    crashed = [o for o in history if o.crashed]
+    assert crashed and crashed[0].crash_particle
+    assert crashed[-1].time == crashed[0].time
+    sim.reset()
+    assert not sim.observation.crashed and sim.observation.height == pytest.approx(2.0, abs=0.5)
+
+
+def test_bad_input_raises_and_the_simulator_stays_usable():
+    sim = Simulator("ap2", environment=CASE_1)
+    with pytest.raises(ValueError, match="aileron"):
+        sim.step(DT, Inputs(aileron=math.nan))
+    with pytest.raises(ValueError, match="dt"):
+        sim.step(-0.02)
+    with pytest.raises(ValueError, match="winch"):
+        sim.step(DT, Inputs(winch_speed=None, winch_force=None))
+    with pytest.raises(ValueError, match="winch"):
+        sim.step(DT, Inputs(winch_speed=math.inf))
+    o = sim.step(DT)
+    assert o.time == pytest.approx(DT) and not o.solver.failed
+
+
+def test_a_deflection_beyond_the_limit_is_clamped_and_counted():
+    sim = Simulator("ap2", environment=CASE_1)
+    o = sim.step(DT, Inputs(aileron=1.0, elevator=-0.1))
+    assert o.deflections[0] == pytest.approx(math.radians(30.0))
+    assert o.deflections[1] == pytest.approx(-0.1) and o.inputs_clamped == 1
+
+
+def test_a_kite_without_tables_is_refused():
+    kite = load_kite("ap2")
+    bare = dataclasses.replace(kite, ht=dataclasses.replace(kite.ht, aero_table=None))
+    with pytest.raises(ConfigError, match="ht.aero_table"):
+        Simulator(bare)
+
+
+def test_a_tether_force_set_point_is_held_by_reeling():
+    sim = Simulator("ap2", environment=CASE_1)
+    history = run(sim, 20.0, Inputs(winch_speed=None, winch_force=1500.0))
+    late = history[-500:]
+    force = np.array([o.tether_force_ground for o in late])
+    braked = Simulator("ap2", environment=CASE_1)
+    held = np.array([o.tether_force_ground for o in run(braked, 20.0)[-500:]])
+    # the kite swings freely and the set point may change by only 4 m/s² a second, so the
+    # force swings too; on average it sits at the set point, far below the braked winch's
+    assert force.mean() == pytest.approx(1500.0, rel=0.10)
+    assert held.mean() > 1.3 * force.mean()
+    assert np.mean([o.reel_out_speed for o in late]) > 2.0       # it reels out to shed force
+
+
+def test_both_solvers_fly_the_same_trajectory():
+    runs = {}
+    for name in ("radau5dae", "radau5ode"):
+        sim = Simulator("ap2", environment=CASE_1, solver=SolverSettings(name=name))
+        runs[name] = run(sim, 2.0)[-1]
+    a, b = runs["radau5dae"], runs["radau5ode"]
+    # two integrations at rtol 1e-3 of the same equations agree to a few cm after 2 s
+    assert np.linalg.norm(a.position - b.position) < 0.05
+    assert a.tether_force_ground == pytest.approx(b.tether_force_ground, rel=0.02)
+
+
+def test_a_persistent_solver_failure_is_reported_not_raised():
+    sim = Simulator("ap2", environment=CASE_1, solver=SolverSettings(maxsteps=1, max_retries=2))
+    before = sim.observation
+    o = sim.step(DT)
+    assert o.solver.failed and o.solver.retries == 2 and o.solver.message
+    assert o.time == before.time
+    np.testing.assert_array_equal(o.particle_positions, before.particle_positions)
