@@ -124,19 +124,20 @@ def aero_lookup(coefficients, alpha):
 
 def table_summary(table: AeroTable) -> dict:
     """Characteristic numbers of a table: lift slope (-2°..4°, per rad), zero-lift angle, C_Lmax
-    and its angle (below 40°), minimum C_D, C_D at 90° and the best L/D (all angles in deg)."""
+    and its angle, minimum C_D and best L/D (all three within ±40°), C_D at 90° (angles in deg)."""
     a = table.alpha_deg
     cl_at = lambda x: float(np.interp(x, a, table.cl))  # noqa: E731
     slope = (cl_at(4.0) - cl_at(-2.0)) / math.radians(6.0)
     attached = (a > 0.0) & (a < 40.0)
     i_max = int(np.flatnonzero(attached)[np.argmax(table.cl[attached])])
-    ld = np.where(np.abs(a) < 40.0, table.cl / table.cd, -np.inf)
-    return {
+    near = np.abs(a) < 40.0
+    summary = {
         "lift_slope_per_rad": slope,
         "zero_lift_angle_deg": -math.degrees(cl_at(0.0) / slope),
         "cl_max": float(table.cl[i_max]),
         "stall_angle_deg": float(a[i_max]),
-        "cd_min": float(table.cd.min()),
+        "cd_min": float(table.cd[near].min()),
         "cd_90": float(np.interp(90.0, a, table.cd)),
-        "max_lift_to_drag": float(ld.max()),
+        "max_lift_to_drag": float((table.cl[near] / table.cd[near]).max()),
     }
+    return {k: round(v, 9) + 0.0 for k, v in summary.items()}   # + 0.0: no "-0.0" for symmetric tails
