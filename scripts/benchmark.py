@@ -4,7 +4,8 @@
     python scripts/benchmark.py [--repeat N] [SECTION ...]
 
 Sections: particles (basin-hopping fit cold versus cached load); solvers (wall time per 20 ms
-step of AP2 with 6 tether segments in thesis case 1 and in a manoeuvre, per solver).
+step of AP2 with 6 tether segments in thesis case 1 and in a manoeuvre, per solver); recording
+(what writing every topic to an MCAP bag adds to a step).
 """
 from __future__ import annotations
 
@@ -76,7 +77,34 @@ def bench_solvers(repeat: int, seconds: float = 20.0, dt: float = 0.02) -> None:
     print("(RTF: real-time factor, simulated time / wall time of the solver call)")
 
 
-SECTIONS = {"particles": bench_particles, "solvers": bench_solvers}
+def bench_recording(repeat: int, steps: int = 500, dt: float = 0.02) -> None:
+    from kite_sim_ros.io.messages import TOPIC_TYPES, observation_messages
+    from kite_sim_ros.io.recorder import BagRecorder
+    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
+    observations = [sim.step(dt) for _ in range(steps)]
+    with tempfile.TemporaryDirectory() as tmp:
+        recorder = BagRecorder(Path(tmp) / "bench")
+        convert, record = [], []
+        for o in observations:
+            t0 = time.perf_counter()
+            observation_messages(o)
+            t1 = time.perf_counter()
+            recorder.write_observation(o)
+            record.append(time.perf_counter() - t1)
+            convert.append(t1 - t0)
+        recorder.close()
+        size = (Path(tmp) / "bench" / "bench_0.mcap").stat().st_size
+    record = np.array(record) * 1000
+    print(f"Recording all {len(TOPIC_TYPES)} topics of a step into MCAP (zstd), {steps} steps")
+    print(f"{'':<28}{'mean ms':>9}{'p95 ms':>9}{'max ms':>9}   bar: < 1 ms per 50 Hz step")
+    print(f"{'convert Observation':<28}{1000 * np.mean(convert):>9.3f}{1000 * np.percentile(convert, 95):>9.3f}"
+          f"{1000 * np.max(convert):>9.3f}")
+    print(f"{'convert + encode + write':<28}{record.mean():>9.3f}{np.percentile(record, 95):>9.3f}"
+          f"{record.max():>9.3f}   (max includes the 1 s chunk flushes)")
+    print(f"bag size: {size / steps / 1000:.1f} kB per step")
+
+
+SECTIONS = {"particles": bench_particles, "solvers": bench_solvers, "recording": bench_recording}
 
 
 def main() -> None:

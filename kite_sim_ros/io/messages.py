@@ -1,0 +1,162 @@
+"""The one conversion from an Observation to ROS 2 messages, as plain data (nested dicts with the
+messages' field names), for the recorder and the live node alike (DESIGN.md §2).
+
+World frame `map` = the wind frame; the body is published in FLU (REP 103) with child frame
+`kite/base_link`, while the model's body frame is FRD: FRD -> FLU negates y and z, and the
+orientation becomes q ⊗ (rotation by π about x): (w, x, y, z) -> (-x, w, z, -y).
+"""
+from __future__ import annotations
+
+import math
+import re
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+WORLD_FRAME = "map"
+BODY_FRAME = "kite/base_link"
+FLOAT64 = "std_msgs/msg/Float64"
+
+TOPIC_TYPES = {
+    "odom": "nav_msgs/msg/Odometry",
+    "tether/particles": "geometry_msgs/msg/PoseArray",
+    "kite/particles": "geometry_msgs/msg/PoseArray",
+    "surfaces/state": "sensor_msgs/msg/JointState",
+    "winch/state": "sensor_msgs/msg/JointState",
+    "power": FLOAT64,
+    "wind": "geometry_msgs/msg/Vector3Stamped",
+}
+# telemetry/<name>: std_msgs/Float64, from the Observation attribute of the same name
+TELEMETRY = ("airspeed", "angle_of_attack", "sideslip", "lift_coefficient", "drag_coefficient",
+             "lift_to_drag", "lift_to_drag_with_tether", "elevation", "azimuth", "course", "height",
+             "power_harvesting_factor", "tether_force_kite", "lift", "drag")
+TOPIC_TYPES.update({f"telemetry/{name}": FLOAT64 for name in TELEMETRY})
+SURFACE_JOINTS = ("aileron", "elevator", "rudder")
+
+
+def stamp(t: float) -> dict:
+    """builtin_interfaces/Time of a simulation time in seconds."""
+    sec = math.floor(t)
+    nanosec = int(round((t - sec) * 1e9))
+    if nanosec >= 1_000_000_000:
+        sec, nanosec = sec + 1, nanosec - 1_000_000_000
+    return {"sec": int(sec), "nanosec": nanosec}
+
+
+def time_ns(t: float) -> int:
+    """Simulation time in integer nanoseconds (the bag's log time)."""
+    s = stamp(t)
+    return s["sec"] * 1_000_000_000 + s["nanosec"]
+
+
+def _vector(v) -> dict:
+    return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
+
+
+def flu_quaternion(q_wxyz) -> dict:
+    """geometry_msgs/Quaternion of the FLU body from the FRD body's (w, x, y, z)."""
+    w, x, y, z = q_wxyz
+    return {"x": float(w), "y": float(z), "z": float(-y), "w": float(-x)}
+
+
+def _pose_array(header: dict, points) -> dict:
+    identity = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+    return {"header": header, "poses": [{"position": _vector(p), "orientation": identity}
+                                        for p in points]}
+
+
+def observation_messages(obs) -> dict:
+    """{topic: message as plain data} for one Observation (relative topic names)."""
+    header = {"stamp": stamp(obs.time), "frame_id": WORLD_FRAME}
+    flu = np.array([1.0, -1.0, -1.0])
+    body_velocity = obs.attitude.T @ obs.velocity * flu
+    messages = {
+        "odom": {
+            "header": header, "child_frame_id": BODY_FRAME,
+            "pose": {"pose": {"position": _vector(obs.position),
+                              "orientation": flu_quaternion(obs.quaternion)},
+                     "covariance": [0.0] * 36},
+            "twist": {"twist": {"linear": _vector(body_velocity),
+                                "angular": _vector(obs.body_rates * flu)},
+                      "covariance": [0.0] * 36}},
+        "tether/particles": _pose_array(header, obs.tether_positions),
+        "kite/particles": _pose_array(header, obs.kite_positions),
+        "surfaces/state": {"header": header, "name": list(SURFACE_JOINTS),
+                           "position": [float(d) for d in obs.deflections],
+                           "velocity": [], "effort": []},
+        "winch/state": {"header": header, "name": ["winch"],
+                        "position": [float(obs.tether_length)],
+                        "velocity": [float(obs.reel_out_speed)],
+                        "effort": [float(obs.tether_force_ground)]},
+        "power": {"data": float(obs.power)},
+        "wind": {"header": header, "vector": _vector(obs.wind)},
+    }
+    for name in TELEMETRY:
+        messages[f"telemetry/{name}"] = {"data": float(getattr(obs, name))}
+    return messages
+
+
+# --- message definitions (the ros2msg schema text of a bag) ----------------------------------
+
+_BUILTIN = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
+            "int32", "uint32", "int64", "uint64", "string", "wstring"}
+_SEPARATOR = "=" * 80
+
+
+def _share_dirs():
+    import os
+    prefixes = [Path(p) for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    return [p / "share" for p in prefixes] + [Path(sys.prefix) / "share"]
+
+
+@lru_cache(maxsize=None)
+def msg_text(type_name: str) -> str:
+    """The .msg text of pkg/msg/Type from the installed interface packages."""
+    pkg, _, name = type_name.split("/")
+    for share in _share_dirs():
+        path = share / pkg / "msg" / f"{name}.msg"
+        if path.is_file():
+            return path.read_text()
+    raise FileNotFoundError(f"message definition {type_name} not found under "
+                            + ", ".join(map(str, _share_dirs())))
+
+
+def _field_types(pkg: str, text: str):
+    """The complex types a .msg text uses, in order, as pkg/msg/Type."""
+    for line in text.splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        base = re.sub(r"\[.*\]$", "", line.split()[0])   # constants and defaults are primitive
+        base = re.sub(r"<=\d+$", "", base)
+        if base in _BUILTIN:
+            continue
+        if base == "Header":
+            yield "std_msgs/msg/Header"
+        elif "/" in base:
+            dep_pkg, dep = base.split("/")[0], base.split("/")[-1]
+            yield f"{dep_pkg}/msg/{dep}"
+        else:
+            yield f"{pkg}/msg/{base}"
+
+
+@lru_cache(maxsize=None)
+def message_definition(type_name: str) -> str:
+    """rosbag2's ros2msg schema: the root .msg text, then every dependency once, depth first,
+    each after a line of 80 '=' and 'MSG: pkg/msg/Type'."""
+    order, seen = [], {type_name}
+
+    def visit(name):
+        for dep in _field_types(name.split("/")[0], msg_text(name)):
+            if dep not in seen:
+                seen.add(dep)
+                order.append(dep)
+                visit(dep)
+
+    visit(type_name)
+    parts = [msg_text(type_name).rstrip("\n")]
+    for dep in order:
+        parts += [_SEPARATOR, f"MSG: {dep}", msg_text(dep).rstrip("\n")]
+    return "\n".join(parts) + "\n"

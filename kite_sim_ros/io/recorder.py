@@ -1,0 +1,186 @@
+"""rosbag2-compatible MCAP recording (DESIGN.md §4): a bag folder with `<name>_0.mcap` and
+`metadata.yaml`, profile ros2, ros2msg schemas, CDR messages, log time = publish time =
+simulation time, channel metadata `offered_qos_profiles`, a `rosbag2` metadata record.
+
+It streams: every `flush_seconds` of wall time the open chunk is closed and written, followed by
+a provisional MCAP footer that the next write replaces, and metadata.yaml is rewritten; a process
+killed at any moment leaves a bag that opens, missing at most the last interval.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import struct
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType, Writer
+from mcap_ros2._dynamic import serialize_dynamic
+
+from .messages import TOPIC_TYPES, message_definition, observation_messages, time_ns
+
+# What our publishers offer: reliable, volatile, depth 10 (DESIGN.md §2), as rosbag2 writes it.
+OFFERED_QOS = yaml.safe_dump([{
+    "history": "keep_last", "depth": 10, "reliability": "reliable", "durability": "volatile",
+    "deadline": {"sec": 9223372036, "nsec": 854775807},
+    "lifespan": {"sec": 9223372036, "nsec": 854775807},
+    "liveliness": "automatic",
+    "liveliness_lease_duration": {"sec": 9223372036, "nsec": 854775807},
+    "avoid_ros_namespace_conventions": False}], sort_keys=False)
+_MAGIC = b"\x89MCAP0\r\n"
+# Footer record (opcode 0x02, 20 bytes: summary start, summary offset start, summary CRC) with
+# no summary: readers then scan the data section.
+_PROVISIONAL_FOOTER = b"\x02" + struct.pack("<QQQI", 20, 0, 0, 0) + _MAGIC
+
+
+class _SealedFile:
+    """The stream the MCAP writer writes to: bytes are held until flush(), then written to the
+    file in one call together with a provisional footer that the next flush overwrites."""
+
+    def __init__(self, path: Path):
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self._pending = bytearray()
+        self._position = 0        # bytes the writer has produced
+        self._on_disk = 0         # of those, written to the file (the footer follows them)
+
+    def write(self, data) -> int:
+        self._pending += data
+        self._position += len(data)
+        return len(data)
+
+    def tell(self) -> int:
+        return self._position
+
+    def flush(self, footer: bool = True) -> None:
+        data = bytes(self._pending) + (_PROVISIONAL_FOOTER if footer else b"")
+        os.pwrite(self._fd, data, self._on_disk)
+        self._on_disk += len(self._pending)
+        self._pending.clear()
+
+    def close(self) -> None:
+        self.flush(footer=False)          # the writer's own summary and footer end the file
+        os.ftruncate(self._fd, self._on_disk)
+        os.close(self._fd)
+
+
+def _duration(ns: int) -> dict:
+    return {"nanoseconds": int(ns)}
+
+
+class BagRecorder:
+    """Records messages (plain data) into a rosbag2 MCAP bag folder."""
+
+    def __init__(self, folder, topics=None, namespace: str = "", flush_seconds: float = 1.0,
+                 handle_signals: bool = False):
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.file_name = f"{self.folder.name}_0.mcap"
+        self.topics = None if topics in (None, "all") else set(topics)
+        self.namespace = namespace.rstrip("/")
+        self.flush_seconds = flush_seconds
+        self._stream = _SealedFile(self.folder / self.file_name)
+        self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
+        self._writer.start(profile="ros2", library="kite_sim_ros")
+        self._schemas, self._encoders, self._channels, self._counts = {}, {}, {}, {}
+        self._first = self._last = None
+        self._last_flush = time.monotonic()
+        self.closed = False
+        self._write_metadata()
+        if handle_signals:
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, self._on_signal)
+
+    def _full_name(self, topic: str) -> str:
+        if topic.startswith("/"):
+            return topic
+        return f"{self.namespace}/{topic}" if self.namespace else f"/{topic}"
+
+    def _channel(self, topic: str, type_name: str) -> int:
+        if topic not in self._channels:
+            if type_name not in self._schemas:
+                text = message_definition(type_name)
+                self._schemas[type_name] = self._writer.register_schema(
+                    type_name, SchemaEncoding.ROS2, text.encode())
+                self._encoders[type_name] = serialize_dynamic(type_name, text)[type_name]
+            self._channels[topic] = self._writer.register_channel(
+                topic, MessageEncoding.CDR, self._schemas[type_name],
+                {"offered_qos_profiles": OFFERED_QOS})
+            self._counts[topic] = (type_name, 0)
+        return self._channels[topic]
+
+    def write(self, topic: str, type_name: str, message: dict, t: float) -> None:
+        """One message at simulation time t (s); a relative topic gets the namespace."""
+        if self.closed or (self.topics is not None and topic not in self.topics):
+            return
+        name = self._full_name(topic)
+        channel = self._channel(name, type_name)
+        stamp = time_ns(t)
+        self._writer.add_message(channel, log_time=stamp, data=self._encoders[type_name](message),
+                                 publish_time=stamp, sequence=self._counts[name][1])
+        self._counts[name] = (type_name, self._counts[name][1] + 1)
+        self._first = stamp if self._first is None else self._first
+        self._last = stamp
+        if time.monotonic() - self._last_flush >= self.flush_seconds:
+            self.flush()
+
+    def write_observation(self, obs) -> None:
+        """Every topic of DESIGN.md §2 that an Observation carries."""
+        for topic, message in observation_messages(obs).items():
+            self.write(topic, TOPIC_TYPES[topic], message, obs.time)
+
+    def flush(self) -> None:
+        """Close the open chunk, write it behind a provisional footer, refresh metadata.yaml."""
+        self._writer.flush()
+        self._write_metadata()
+        self._last_flush = time.monotonic()
+
+    def metadata(self) -> dict:
+        """rosbag2's bag information (metadata.yaml, and the `rosbag2` record of the MCAP)."""
+        count = sum(c for _, c in self._counts.values())
+        start = self._first or 0
+        duration = (self._last - self._first) if self._first is not None else 0
+        topics = [{"topic_metadata": {"name": name, "type": type_name,
+                                      "serialization_format": "cdr",
+                                      "offered_qos_profiles": OFFERED_QOS,
+                                      "type_description_hash": ""},
+                   "message_count": n} for name, (type_name, n) in self._counts.items()]
+        return {"rosbag2_bagfile_information": {
+            "version": 9, "storage_identifier": "mcap",
+            "duration": _duration(duration), "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": count, "topics_with_message_count": topics,
+            "compression_format": "", "compression_mode": "",
+            "relative_file_paths": [self.file_name],
+            "files": [{"path": self.file_name, "starting_time": {"nanoseconds_since_epoch": start},
+                       "duration": _duration(duration), "message_count": count}],
+            "custom_data": {}, "ros_distro": "jazzy"}}
+
+    def _write_metadata(self) -> None:
+        text = yaml.safe_dump(self.metadata(), sort_keys=False)
+        with tempfile.NamedTemporaryFile("w", dir=self.folder, delete=False, suffix=".tmp") as f:
+            f.write(text)
+        os.chmod(f.name, 0o644)
+        os.replace(f.name, self.folder / "metadata.yaml")
+
+    def close(self) -> None:
+        """Finish the MCAP (summary, indexes, footer) and the final metadata.yaml."""
+        if self.closed:
+            return
+        self.closed = True
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
+            self.metadata(), sort_keys=False)})
+        self._writer.finish()
+        self._stream.close()
+        self._write_metadata()
+
+    def _on_signal(self, signum, frame):
+        self.close()
+        raise KeyboardInterrupt if signum == signal.SIGINT else SystemExit(128 + signum)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,186 @@
+"""Bags: rosbag2 MCAP conventions, round trips through rosbags and mcap, kill and signal safety."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+
+from kite_sim_ros.io.messages import (TELEMETRY, TOPIC_TYPES, flu_quaternion, message_definition,
+                                      observation_messages, stamp)
+from kite_sim_ros.io.recorder import BagRecorder
+from kite_sim_ros.model.atmosphere import Environment
+from kite_sim_ros.sim.simulator import Inputs, Simulator
+from kite_sim_ros.sim.solvers import SolverSettings
+
+HERE = Path(__file__).resolve().parent
+
+
+@pytest.fixture(scope="module")
+def flight(tmp_path_factory):
+    """A short recorded flight: the observations and the bag."""
+    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
+    folder = tmp_path_factory.mktemp("bags") / "flight"
+    observations = [sim.observation]
+    with BagRecorder(folder) as recorder:
+        recorder.write_observation(sim.observation)
+        for _ in range(50):
+            observations.append(sim.step(0.02, Inputs(aileron=0.05, winch_speed=1.0)))
+            recorder.write_observation(observations[-1])
+    return observations, folder
+
+
+def _plain(value):
+    """A decoded message (rosbags or mcap_ros2 object) as nested plain data."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in value]
+    if hasattr(value, "__slots__") or hasattr(value, "__dataclass_fields__") or hasattr(value, "__dict__"):
+        names = getattr(value, "__dataclass_fields__", None) or getattr(value, "__slots__", None) \
+            or vars(value)
+        return {n: _plain(getattr(value, n)) for n in names if not n.startswith("_")}
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value
+
+
+def _assert_same(got, want, where=""):
+    if isinstance(want, dict):
+        for key, value in want.items():
+            _assert_same(got[key], value, f"{where}.{key}")
+    elif isinstance(want, list):
+        assert len(got) == len(want), where
+        for i, (g, w) in enumerate(zip(got, want)):
+            _assert_same(g, w, f"{where}[{i}]")
+    elif isinstance(want, float):
+        assert got == want, where          # CDR float64 round-trips exactly
+    else:
+        assert got == want, where
+
+
+def test_every_message_round_trips_through_rosbags(flight):
+    observations, folder = flight
+    want = {}
+    for o in observations:
+        for topic, message in observation_messages(o).items():
+            want.setdefault(f"/{topic}", []).append(message)
+    with AnyReader([folder]) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == \
+            {f"/{t}": ty for t, ty in TOPIC_TYPES.items()}
+        got = {}
+        for connection, timestamp, raw in reader.messages():
+            got.setdefault(connection.topic, []).append(
+                (timestamp, _plain(reader.deserialize(raw, connection.msgtype))))
+    for topic, messages in want.items():
+        assert len(got[topic]) == len(messages) == len(observations)
+        for (timestamp, message), expected, o in zip(got[topic], messages, observations):
+            assert timestamp == round(o.time * 1e9)               # log time = simulation time
+            _assert_same(message, expected, topic)
+
+
+def test_every_message_round_trips_through_mcap(flight):
+    observations, folder = flight
+    expected = {f"/{t}": m for t, m in observation_messages(observations[-1]).items()}
+    last = {}
+    with open(folder / "flight_0.mcap", "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        header = reader.get_header()
+        summary = reader.get_summary()
+        assert header.profile == "ros2"
+        for schema in summary.schemas.values():
+            assert schema.encoding == "ros2msg"
+            assert schema.data.decode() == message_definition(schema.name)
+        for channel in summary.channels.values():
+            assert channel.message_encoding == "cdr"
+            qos = yaml.safe_load(channel.metadata["offered_qos_profiles"])
+            assert qos[0]["reliability"] == "reliable" and qos[0]["depth"] == 10
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            assert message.log_time == message.publish_time
+            last[channel.topic] = _plain(decoded)
+        records = {m.name: m.metadata for m in reader.iter_metadata()}
+    assert "rosbag2" in records
+    info = yaml.safe_load(records["rosbag2"]["serialized_metadata"])["rosbag2_bagfile_information"]
+    assert info["message_count"] == len(observations) * len(TOPIC_TYPES)
+    for topic, message in expected.items():
+        _assert_same(last[topic], message, topic)
+
+
+def test_message_frames_and_conventions(flight):
+    observations, _ = flight
+    o = observations[-1]
+    m = observation_messages(o)
+    assert m["odom"]["header"]["frame_id"] == "map" and m["odom"]["child_frame_id"] == "kite/base_link"
+    assert m["odom"]["header"]["stamp"] == stamp(o.time)
+    # FLU: body y and z of FRD negated; the FLU nose axis is the FRD one
+    q = m["odom"]["pose"]["pose"]["orientation"]
+    w, x, y, z = q["w"], q["x"], q["y"], q["z"]
+    r_flu = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    np.testing.assert_allclose(r_flu, o.attitude @ np.diag([1.0, -1.0, -1.0]), atol=1e-9)
+    twist = m["odom"]["twist"]["twist"]
+    assert twist["angular"]["y"] == pytest.approx(-o.body_rates[1])
+    assert math.hypot(*[twist["linear"][k] for k in "xyz"]) == pytest.approx(np.linalg.norm(o.velocity))
+    assert m["winch/state"]["effort"] == [o.tether_force_ground]
+    assert len(m["tether/particles"]["poses"]) == 7 and len(m["kite/particles"]["poses"]) == 6
+    assert set(TELEMETRY) >= {"airspeed", "angle_of_attack", "sideslip", "lift_coefficient",
+                              "drag_coefficient", "lift_to_drag", "elevation", "azimuth", "course",
+                              "height", "power_harvesting_factor"}
+    assert flu_quaternion((1.0, 0.0, 0.0, 0.0)) == {"x": 1.0, "y": 0.0, "z": -0.0, "w": -0.0}
+
+
+def _child(folder, flush_seconds):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, str(HERE / "record_child.py"), str(folder),
+                             str(flush_seconds)], stdout=subprocess.PIPE, text=True, env=env)
+
+
+def _progress_until(child, sim_time):
+    progress = []
+    for line in child.stdout:
+        wall, t = map(float, line.split())
+        progress.append((wall, t))
+        if t >= sim_time:
+            return progress
+    raise AssertionError("the recording child stopped early")
+
+
+def _last_odom_time(folder):
+    with AnyReader([folder]) as reader:
+        odom = [c for c in reader.connections if c.topic == "/odom"]
+        return max(t for _, t, _ in reader.messages(connections=odom)) / 1e9
+
+
+def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
+    folder = tmp_path / "killed"
+    child = _child(folder, 1.0)
+    progress = _progress_until(child, 8.0)
+    killed_at = time.monotonic()
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    last = _last_odom_time(folder)
+    # everything the child had reached one flush interval (plus scheduling slack) before the kill
+    reached = max(t for wall, t in progress if wall <= killed_at - 1.0 - 0.25)
+    assert reached <= last <= progress[-1][1]
+
+
+def test_sigterm_closes_the_bag_cleanly(tmp_path):
+    folder = tmp_path / "stopped"
+    child = _child(folder, 10.0)
+    progress = _progress_until(child, 2.0)
+    child.send_signal(signal.SIGTERM)
+    tail, _ = child.communicate(timeout=60)       # keep reading: the child flushes stdout at exit
+    progress += [tuple(map(float, line.split())) for line in tail.splitlines() if line.strip()]
+    assert child.returncode == 128 + signal.SIGTERM
+    with open(folder / "stopped_0.mcap", "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics.message_count > 0
+    # nothing buffered was lost: the last step written is at least the last one reported
+    assert _last_odom_time(folder) >= progress[-1][1]
