@@ -27,6 +27,7 @@ $(STAMP): requirements/lock.txt setup.py setup.cfg package.xml
 
 demo: venv
 	$(BIN)/kite_describe ap2
+	$(BIN)/kite_run case5_ap2_glide --out out/case5_ap2_glide
 
 test: venv
 	$(BIN)/python -m pytest -q test
@@ -42,4 +43,4 @@ lock:
 	@echo "review requirements/lock.txt.new (drop the non-PyPI ROS metadata names) and move it"
 
 clean:
-	rm -rf $(VENV) .cache .lock-venv build *.egg-info
+	rm -rf $(VENV) .cache .lock-venv build *.egg-info out

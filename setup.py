@@ -40,6 +40,7 @@ setup(
         "mcap>=1.1",
         "mcap-ros2-support>=0.5",
         "matplotlib>=3.8",
+        "tqdm>=4.60",
     ],
     extras_require={
         "test": ["pytest>=8", "rosbags>=0.10"],
@@ -49,6 +50,7 @@ setup(
     entry_points={
         "console_scripts": [
             "kite_describe = kite_sim_ros.cli.describe:main",
+            "kite_run = kite_sim_ros.cli.run:main",
         ],
     },
 )

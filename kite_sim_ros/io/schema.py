@@ -40,17 +40,29 @@ def _convert(tp, value, metadata, path, name):
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         options = [a for a in typing.get_args(tp) if a is not type(None)]
-        if value is None:
-            if len(options) < len(typing.get_args(tp)):
+        optional = len(options) < len(typing.get_args(tp))
+        if value is None or (optional and value == "none"):
+            if optional:
                 return None
             raise ConfigError(path, name, "must not be empty")
+        if len(options) > 1:                      # e.g. str | tuple: the first that fits
+            for option in options:
+                try:
+                    return _convert(option, value, metadata, path, name)
+                except ConfigError:
+                    continue
+            raise ConfigError(path, name, f"has the wrong type (got {value!r})")
         return _convert(options[0], value, metadata, path, name)
     if dataclasses.is_dataclass(tp):
         return build(tp, value, path, prefix=name)
     if tp is tuple or origin is tuple:
+        args = typing.get_args(tp)
+        item = args[0] if args else float        # tuple[X, ...]; a bare tuple holds numbers
         if not isinstance(value, (list, tuple)):
-            raise ConfigError(path, name, f"must be a list of numbers (got {value!r})")
-        return tuple(_convert(float, v, {}, path, f"{name}[{i}]") for i, v in enumerate(value))
+            raise ConfigError(path, name, f"must be a list (got {value!r})")
+        if "length" in metadata and len(value) != metadata["length"]:
+            raise ConfigError(path, name, f"must hold {metadata['length']} values (got {len(value)})")
+        return tuple(_convert(item, v, {}, path, f"{name}[{i}]") for i, v in enumerate(value))
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(path, name, f"must be a number (got {value!r})")

@@ -29,6 +29,7 @@ class InitialState:
     roll_deg: float = field(default=0.0, metadata={"ge": -180.0, "le": 180.0})
     height: float = field(default=200.0, metadata={"gt": 0.0})
     velocity: tuple = (0.0, 0.0, 0.0)
+    position: tuple | None = None       # free flight: m0 in the world (default: above the origin)
 
 
 def kite_attitude(initial: InitialState) -> np.ndarray:
@@ -52,7 +53,8 @@ def initial_state(m: ModelArrays, body_positions: np.ndarray, initial: InitialSt
     attitude = kite_attitude(initial)
     n = m.n_segments
     if n == 0:
-        cg = np.array([0.0, 0.0, initial.height])
+        cg = (np.array(initial.position, float) if initial.position is not None
+              else np.array([0.0, 0.0, initial.height]))
         kite = cg + body_positions @ attitude.T
         v = np.tile(np.asarray(initial.velocity, float), (N_KITE, 1))
         return pack_state(np.zeros((0, 3)), kite, np.zeros((0, 3)), v, initial.tether_length, 0.0)

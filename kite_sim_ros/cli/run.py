@@ -1,0 +1,71 @@
+"""kite_run SCENARIO.yaml [--out BAG] [--duration S] [--json]: fly a scenario headless and record
+it as a rosbag2 MCAP bag (the topics a live run records)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ..io.schema import ConfigError
+from ..sim.runner import run_scenario
+from ..sim.scenario import load_scenario
+
+ROWS = [("sim_time", "sim time", "s", "{:.2f}"), ("wall_time", "wall time", "s", "{:.2f}"),
+        ("real_time_factor", "real-time factor", "", "{:.1f}"),
+        ("mean_power", "mean power", "kW", "{:.2f}", 1e-3), ("peak_power", "peak power", "kW", "{:.2f}", 1e-3),
+        ("tether_reeled_out", "tether reeled out", "m", "{:.1f}"),
+        ("airspeed_min", "airspeed min", "m/s", "{:.1f}"), ("airspeed_max", "airspeed max", "m/s", "{:.1f}"),
+        ("alpha_min_deg", "alpha min", "deg", "{:.1f}"), ("alpha_max_deg", "alpha max", "deg", "{:.1f}"),
+        ("beta_min_deg", "beta min", "deg", "{:.1f}"), ("beta_max_deg", "beta max", "deg", "{:.1f}")]
+
+
+def format_summary(summary: dict) -> str:
+    lines = []
+    for key, label, unit, fmt, *scale in ROWS:
+        value = summary[key] * (scale[0] if scale else 1.0)
+        lines.append(f"  {label:<20}{fmt.format(value):>10} {unit}")
+    if summary["crashed"]:
+        lines.append(f"  crashed: {summary['crash_particle']} reached the ground")
+    if summary["solver_failures"]:
+        lines.append(f"  solver failures: {summary['solver_failures']}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="kite_run", description=__doc__)
+    parser.add_argument("scenario", help="a scenario YAML, or a name under config/scenarios")
+    parser.add_argument("--out", type=Path, help="bag folder (default out/<scenario name>)")
+    parser.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument("--no-record", action="store_true", help="do not write a bag")
+    args = parser.parse_args(argv)
+    if args.duration is not None and not args.duration > 0:
+        parser.error("--duration must be positive")
+    try:
+        scenario = load_scenario(args.scenario)
+    except (ConfigError, FileNotFoundError) as e:
+        print(f"kite_run: {e}", file=sys.stderr)
+        return 2
+    out = None if args.no_record else (args.out or Path("out") / Path(args.scenario).stem)
+    duration = args.duration or scenario.duration
+    from tqdm import tqdm
+    with tqdm(total=round(duration, 2), unit="s sim", file=sys.stderr, disable=None,
+              bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]") as bar:
+        def progress(t):
+            bar.update(round(t - bar.n, 6))
+        summary = run_scenario(scenario, out=out, duration=duration, progress=progress)
+    if out is not None:
+        summary["bag"] = str(out)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"{Path(args.scenario).stem}: {scenario.description}".rstrip(": "))
+        print(format_summary(summary))
+        if out is not None:
+            print(f"  bag: {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

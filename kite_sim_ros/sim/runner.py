@@ -1,0 +1,105 @@
+"""Run a scenario headless (no DDS, as fast as it can), record it, and summarise the flight."""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..control.schedule import ControlRow, ControlSchedule
+from ..io.recorder import BagRecorder
+from .scenario import Scenario
+from .simulator import Simulator
+from .trim import glide_trim
+
+
+def build(scenario: Scenario) -> tuple[Simulator, ControlSchedule]:
+    """The simulator of a scenario and its command schedule (a trimmed glide starts steady and
+    holds the trim elevator unless the rows say otherwise)."""
+    tether = scenario.tether.parameters() if scenario.tether is not None else None
+    initial = scenario.initial_state()
+    defaults = ControlRow(0.0, 0.0, 0.0, 0.0, 0.0 if tether is not None else 0.0)
+    sim = Simulator(scenario.kite, environment=scenario.environment, tether=tether,
+                    initial=initial, solver=scenario.solver)
+    if tether is None and scenario.initial.trim_airspeed is not None:
+        height = initial.position[2] if initial.position is not None else initial.height
+        wind = float(sim.model.v_ref) * _wind_factor_at(sim, height)
+        trimmed, elevator = glide_trim(sim.model, sim.particles, airspeed=scenario.initial.trim_airspeed,
+                                       height=height, wind=wind)
+        if initial.position is not None:
+            trimmed = dataclasses.replace(trimmed, position=initial.position)
+        sim = Simulator(scenario.kite, environment=scenario.environment, tether=None,
+                        initial=trimmed, solver=scenario.solver)
+        defaults = dataclasses.replace(defaults, elevator_deg=math.degrees(elevator))
+    return sim, ControlSchedule(scenario.controls, defaults)
+
+
+def _wind_factor_at(sim, z):
+    from ..model.dynamics import wind_velocity
+    return wind_velocity(z, sim.model) / sim.model.v_ref if sim.model.v_ref else 0.0
+
+
+class FlightStatistics:
+    """Running statistics of a flight for the summary table."""
+
+    def __init__(self, first):
+        self.start_length = first.tether_length
+        self.powers, self.speeds, self.alphas, self.betas = [], [], [], []
+        self.failures = self.retries = 0
+        self.last = first
+
+    def add(self, o) -> None:
+        self.powers.append(o.power)
+        self.speeds.append(o.airspeed)
+        self.alphas.append(o.angle_of_attack)
+        self.betas.append(o.sideslip)
+        self.failures += o.solver.failed
+        self.retries += o.solver.retries
+        self.last = o
+
+    def summary(self, wall_time: float) -> dict:
+        o = self.last
+        deg = np.degrees
+        return {
+            "sim_time": o.time, "wall_time": wall_time,
+            "real_time_factor": o.time / wall_time if wall_time > 0 else math.inf,
+            "mean_power": float(np.mean(self.powers)), "peak_power": float(np.max(self.powers)),
+            "tether_reeled_out": o.tether_length - self.start_length,
+            "airspeed_min": float(np.min(self.speeds)), "airspeed_max": float(np.max(self.speeds)),
+            "alpha_min_deg": float(deg(np.min(self.alphas))), "alpha_max_deg": float(deg(np.max(self.alphas))),
+            "beta_min_deg": float(deg(np.min(self.betas))), "beta_max_deg": float(deg(np.max(self.betas))),
+            "crashed": o.crashed, "crash_particle": o.crash_particle,
+            "solver_failures": int(self.failures), "solver_retries": int(self.retries),
+        }
+
+
+def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | None = None,
+                 progress=None) -> dict:
+    """Fly the scenario; record it into the bag folder `out` (None: no bag); return the summary.
+    `progress(t)` is called after every step."""
+    sim, schedule = build(scenario)
+    dt = 1.0 / scenario.rate_hz
+    steps = int(round((duration or scenario.duration) / dt))
+    recorder = None
+    if out is not None and scenario.record != "none":
+        topics = None if scenario.record == "all" else scenario.record
+        recorder = BagRecorder(out, topics=topics, handle_signals=True)
+        recorder.write_observation(sim.observation)
+    stats = FlightStatistics(sim.observation)
+    start = time.perf_counter()
+    try:
+        for _ in range(steps):
+            o = sim.step(dt, schedule.inputs_at(sim.time))
+            stats.add(o)
+            if recorder is not None:
+                recorder.write_observation(o)
+            if progress is not None:
+                progress(o.time)
+            if o.crashed:
+                break
+    finally:
+        if recorder is not None:
+            recorder.close()
+    return stats.summary(time.perf_counter() - start)

@@ -1,0 +1,99 @@
+"""Scenario files (YAML, README): which kite, wind, tether, start, commands and recording."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..control.schedule import ControlRow
+from ..io.kite_files import read_yaml
+from ..io.messages import TOPIC_TYPES
+from ..io.schema import ConfigError, build
+from ..model.atmosphere import Environment
+from ..model.tether import TetherParameters
+from ..paths import resolve
+from .initial_state import InitialState
+from .solvers import SolverSettings
+
+
+@dataclass(frozen=True)
+class TetherSpec:
+    """The tether of a scenario; `tether: none` is free flight."""
+    segments: int = field(default=6, metadata={"ge": 1, "le": 64})
+    diameter: float = field(default=0.004, metadata={"gt": 0.0})
+    length: float = field(default=150.0, metadata={"gt": 0.0})
+    density: float = field(default=724.0, metadata={"gt": 0.0})
+    drag_coefficient: float = field(default=0.958, metadata={"ge": 0.0})
+    unit_stiffness: float = field(default=614600.0, metadata={"gt": 0.0})
+    unit_damping: float = field(default=473.0, metadata={"ge": 0.0})
+
+    def parameters(self) -> TetherParameters:
+        return TetherParameters(self.segments, self.diameter, self.density, self.drag_coefficient,
+                                self.unit_stiffness, self.unit_damping)
+
+
+@dataclass(frozen=True)
+class InitialSpec:
+    """Tethered: elevation, azimuth, pitch. Free flight: position and velocity in `map`, attitude
+    (roll, pitch, yaw in degrees, relative to level and facing upwind), or `trim_airspeed` for a
+    steady glide (the trim elevator then is the default elevator)."""
+    elevation_deg: float = field(default=60.0, metadata={"ge": 0.0, "le": 90.0})
+    azimuth_deg: float = field(default=0.0, metadata={"ge": -90.0, "le": 90.0})
+    pitch_deg: float = field(default=0.0, metadata={"ge": -90.0, "le": 90.0})
+    reel_out_speed: float = 0.0
+    pretension: float | None = field(default=None, metadata={"ge": 0.0})
+    position: tuple | None = field(default=None, metadata={"length": 3})
+    velocity: tuple = field(default=(0.0, 0.0, 0.0), metadata={"length": 3})
+    attitude_deg: tuple | None = field(default=None, metadata={"length": 3})
+    trim_airspeed: float | None = field(default=None, metadata={"gt": 0.0})
+
+
+@dataclass(frozen=True)
+class Scenario:
+    kite: str = "ap2"
+    description: str = ""
+    duration: float = field(default=60.0, metadata={"gt": 0.0})
+    rate_hz: float = field(default=50.0, metadata={"gt": 0.0, "le": 1000.0})
+    environment: Environment = Environment()
+    tether: TetherSpec | None = TetherSpec()
+    initial: InitialSpec = InitialSpec()
+    controls: tuple[ControlRow, ...] = ()
+    record: str | tuple[str, ...] = "all"
+    solver: SolverSettings = SolverSettings()
+
+    def initial_state(self) -> InitialState:
+        """The simulator's InitialState (trimmed glides are resolved by the runner)."""
+        i = self.initial
+        roll, pitch, yaw = i.attitude_deg if i.attitude_deg is not None else (0.0, i.pitch_deg, 0.0)
+        length = self.tether.length if self.tether is not None else 150.0
+        height = i.position[2] if i.position is not None else 200.0
+        return InitialState(elevation_deg=i.elevation_deg, azimuth_deg=i.azimuth_deg,
+                            tether_length=length, reel_out_speed=i.reel_out_speed,
+                            pretension=i.pretension, pitch_deg=pitch, yaw_deg=yaw, roll_deg=roll,
+                            height=height, velocity=i.velocity, position=i.position)
+
+
+def load_scenario(name_or_path) -> Scenario:
+    """A scenario by name under config/scenarios/ or by path; every key is checked."""
+    path = resolve(name_or_path, "scenarios", suffixes=(".yaml",))
+    scenario = build(Scenario, read_yaml(path), path)
+    times = [row.t for row in scenario.controls]
+    if times != sorted(times):
+        raise ConfigError(path, "controls", "rows must be in time order")
+    for k, row in enumerate(scenario.controls):
+        if row.winch_speed is not None and row.winch_force is not None:
+            raise ConfigError(path, f"controls[{k}]", "give winch_speed or winch_force, not both")
+        for key in ("aileron_deg", "elevator_deg", "rudder_deg", "winch_speed", "winch_force"):
+            value = getattr(row, key)
+            if value is not None and not math.isfinite(value):
+                raise ConfigError(path, f"controls[{k}].{key}", "must be finite")
+    if isinstance(scenario.record, tuple):
+        unknown = sorted(set(scenario.record) - set(TOPIC_TYPES))
+        if unknown:
+            raise ConfigError(path, "record", f"unknown topic {unknown[0]} (known: all, "
+                              + ", ".join(TOPIC_TYPES) + ")")
+    elif scenario.record not in ("all", "none"):
+        raise ConfigError(path, "record", f"must be all, none or a list of topics (got {scenario.record!r})")
+    if scenario.tether is None and scenario.initial.position is None \
+            and scenario.initial.trim_airspeed is None:
+        raise ConfigError(path, "initial.position", "free flight needs a position or trim_airspeed")
+    return scenario

@@ -1,0 +1,127 @@
+"""Scenarios and kite_run: the schema, the command schedule, and flights read back from bags."""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+
+from kite_sim_ros.control.schedule import ControlRow, ControlSchedule
+from kite_sim_ros.io.messages import TOPIC_TYPES
+from kite_sim_ros.io.schema import ConfigError
+from kite_sim_ros.paths import config_dir
+from kite_sim_ros.sim.scenario import load_scenario
+
+SCENARIOS = sorted(p.stem for p in (config_dir() / "scenarios").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_shipped_scenarios_load(name):
+    scenario = load_scenario(name)
+    assert scenario.duration > 0 and scenario.description
+
+
+def test_the_thesis_scenarios_are_shipped():
+    assert {"case1_rigidity", "case5_ap2_glide", "case6_stall", "sgs136_glide"} <= set(SCENARIOS)
+
+
+def _scenario(tmp_path, text):
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    return path
+
+
+BAD = [
+    ("kite: ap2\nduraton: 5\n", "duraton", "unknown key"),
+    ("kite: ap2\nduration: -5\n", "duration", "> 0"),
+    ("kite: ap2\nrate_hz: fast\n", "rate_hz", "number"),
+    ("kite: ap2\nenvironment: {v_ref: 6.92, profile: cubic}\n", "environment.profile", "one of"),
+    ("kite: ap2\ntether: {segments: 0}\n", "tether.segments", ">= 1"),
+    ("kite: ap2\ncontrols:\n  - {t: 0, winch_speed: 1, winch_force: 900}\n", "controls[0]", "not both"),
+    ("kite: ap2\ncontrols:\n  - {t: 5}\n  - {t: 1}\n", "controls", "time order"),
+    ("kite: ap2\ncontrols:\n  - {t: 0, flaps_deg: 3}\n", "controls[0].flaps_deg", "unknown key"),
+    ("kite: ap2\nrecord: [odom, gps]\n", "record", "unknown topic"),
+    ("kite: ap2\ntether: none\n", "initial.position", "free flight"),
+    ("kite: ap2\ntether: none\ninitial: {position: [0, 0]}\n", "initial.position", "3 values"),
+]
+
+
+@pytest.mark.parametrize("text,field,words", BAD, ids=[b[1] for b in BAD])
+def test_a_bad_scenario_names_the_key(tmp_path, text, field, words):
+    path = _scenario(tmp_path, text)
+    with pytest.raises(ConfigError) as info:
+        load_scenario(path)
+    assert info.value.field == field and words in str(info.value) and str(path) in str(info.value)
+
+
+def test_rows_hold_ramp_and_keep_left_out_keys():
+    schedule = ControlSchedule([ControlRow(0.0, aileron_deg=2.0, winch_speed=1.0),
+                                ControlRow(10.0, elevator_deg=-4.0, ramp=True),
+                                ControlRow(12.0, winch_force=900.0)])
+    assert schedule.at(5.0).aileron_deg == 2.0
+    assert schedule.at(5.0).elevator_deg == pytest.approx(-2.0)      # half way up the ramp
+    assert schedule.at(10.5).elevator_deg == -4.0 and schedule.at(10.5).aileron_deg == 2.0
+    assert schedule.at(10.5).winch_speed == 1.0
+    late = schedule.inputs_at(20.0)
+    assert late.winch_force == 900.0 and late.winch_speed is None
+    assert late.elevator == pytest.approx(math.radians(-4.0))
+
+
+def kite_run(*args):
+    exe = shutil.which("kite_run", path=os.path.dirname(sys.executable))
+    cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.cli.run"]
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=600)
+
+
+def read_bag(folder):
+    """{topic: [(time s, message)]}"""
+    data = {}
+    with AnyReader([Path(folder)]) as reader:
+        for connection, t, raw in reader.messages():
+            data.setdefault(connection.topic, []).append((t / 1e9, reader.deserialize(raw, connection.msgtype)))
+    return data
+
+
+@pytest.fixture(scope="module")
+def glide_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "glide"
+    result = kite_run("case5_ap2_glide", "--out", out, "--duration", 8, "--json")
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout), read_bag(out)
+
+
+def test_kite_run_records_every_topic_and_its_summary_agrees(glide_run):
+    summary, bag = glide_run
+    assert set(bag) == {f"/{t}" for t in TOPIC_TYPES}
+    assert bag["/odom"][-1][0] == pytest.approx(summary["sim_time"]) == pytest.approx(8.0)
+    speeds = [m.data for _, m in bag["/telemetry/airspeed"][1:]]
+    assert max(speeds) == pytest.approx(summary["airspeed_max"])
+    assert min(speeds) == pytest.approx(summary["airspeed_min"])
+    alphas = [math.degrees(m.data) for _, m in bag["/telemetry/angle_of_attack"][1:]]
+    assert max(alphas) == pytest.approx(summary["alpha_max_deg"])
+    assert summary["real_time_factor"] > 0 and not summary["crashed"]
+
+
+def test_the_glide_read_back_from_its_bag_has_glide_ratio_equal_to_lift_over_drag(glide_run):
+    _, bag = glide_run
+    times = np.array([t for t, _ in bag["/odom"]])
+    pos = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
+                    for _, m in bag["/odom"]])
+    wind = np.array([[m.vector.x, m.vector.y, m.vector.z] for _, m in bag["/wind"]])
+    late = times > 4.0
+    velocity = np.gradient(pos, times, axis=0)[late] - wind[late]
+    glide_ratio = np.mean(np.hypot(velocity[:, 0], velocity[:, 1]) / -velocity[:, 2])
+    lift_to_drag = np.mean([m.data for t, m in bag["/telemetry/lift_to_drag"] if t > 4.0])
+    assert glide_ratio == pytest.approx(lift_to_drag, rel=0.03)
+
+
+def test_kite_run_refuses_a_bad_scenario_with_its_key(tmp_path):
+    path = _scenario(tmp_path, "kite: ap2\nduration: 0\n")
+    result = kite_run(path, "--no-record")
+    assert result.returncode == 2 and "duration" in result.stderr and "Traceback" not in result.stderr
