@@ -28,6 +28,7 @@ $(STAMP): requirements/lock.txt setup.py setup.cfg package.xml
 demo: venv
 	$(BIN)/kite_describe ap2
 	$(BIN)/kite_run case5_ap2_glide --out out/case5_ap2_glide
+	$(BIN)/kite_plot out/case5_ap2_glide --out out/case5_ap2_glide_plots
 
 test: venv
 	$(BIN)/python -m pytest -q test

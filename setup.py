@@ -41,9 +41,10 @@ setup(
         "mcap-ros2-support>=0.5",
         "matplotlib>=3.8",
         "tqdm>=4.60",
+        "rosbags>=0.10",
     ],
     extras_require={
-        "test": ["pytest>=8", "rosbags>=0.10"],
+        "test": ["pytest>=8"],
         "aero": ["neuralfoil==0.3.3", "aerosandbox==4.2.10"],
     },
     tests_require=["pytest"],
@@ -51,6 +52,7 @@ setup(
         "console_scripts": [
             "kite_describe = kite_sim_ros.cli.describe:main",
             "kite_run = kite_sim_ros.cli.run:main",
+            "kite_plot = kite_sim_ros.cli.plot:main",
         ],
     },
 )

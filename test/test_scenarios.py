@@ -125,3 +125,47 @@ def test_kite_run_refuses_a_bad_scenario_with_its_key(tmp_path):
     path = _scenario(tmp_path, "kite: ap2\nduration: 0\n")
     result = kite_run(path, "--no-record")
     assert result.returncode == 2 and "duration" in result.stderr and "Traceback" not in result.stderr
+
+
+def kite_plot(*args):
+    exe = shutil.which("kite_plot", path=os.path.dirname(sys.executable))
+    cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.cli.plot"]
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def rigidity_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "case1"
+    result = kite_run("case1_rigidity", "--out", out, "--duration", 10, "--json")
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout), out
+
+
+def test_kite_plot_draws_every_figure_and_a_summary_that_agrees_with_the_run(rigidity_run, tmp_path):
+    summary, bag = rigidity_run
+    result = kite_plot(bag, "--out", tmp_path / "plots")
+    assert result.returncode == 0, result.stderr
+    for name in ("trajectory.png", "time_histories.png", "power_and_tether.png", "mass_properties.png"):
+        png = (tmp_path / "plots" / name).read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000, name
+    from_bag = json.loads((tmp_path / "plots" / "summary.json").read_text())
+    for key, value in from_bag.items():
+        assert value == pytest.approx(summary[key], rel=1e-9, abs=1e-9), key
+
+
+def test_the_rigidity_case_read_back_from_its_bag_stays_rigid(rigidity_run):
+    _, bag = rigidity_run
+    data = read_bag(bag)
+    for name in ("Ixx", "Iyy", "Izz"):
+        values = np.array([m.data for _, m in data[f"/telemetry/{name}"]])
+        assert np.abs(values / values[0] - 1).max() < 1e-3, name
+    cg_x = np.array([m.data for _, m in data["/telemetry/cg_x"]])
+    assert np.abs(cg_x - cg_x[0]).max() < 1e-3
+    # thesis §7.1 case 1: "Ixz 1.5 %"
+    ixz = np.array([m.data for _, m in data["/telemetry/Ixz"]])
+    assert 0.005 < np.abs(ixz / ixz[0] - 1).max() < 0.03
+
+
+def test_kite_plot_refuses_what_is_not_a_bag(tmp_path):
+    result = kite_plot(tmp_path / "nothing")
+    assert result.returncode == 2 and "cannot read" in result.stderr

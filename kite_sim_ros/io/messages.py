@@ -32,7 +32,9 @@ TOPIC_TYPES = {
 TELEMETRY = ("airspeed", "angle_of_attack", "sideslip", "lift_coefficient", "drag_coefficient",
              "lift_to_drag", "lift_to_drag_with_tether", "elevation", "azimuth", "course", "height",
              "power_harvesting_factor", "tether_force_kite", "lift", "drag")
-TOPIC_TYPES.update({f"telemetry/{name}": FLOAT64 for name in TELEMETRY})
+# the particle model's mass properties in body axes (the rigidity check, thesis Fig 7.4)
+MASS_TELEMETRY = ("Ixx", "Iyy", "Izz", "Ixz", "cg_x", "cg_y", "cg_z")
+TOPIC_TYPES.update({f"telemetry/{name}": FLOAT64 for name in TELEMETRY + MASS_TELEMETRY})
 SURFACE_JOINTS = ("aileron", "elevator", "rudder")
 
 
@@ -95,6 +97,11 @@ def observation_messages(obs) -> dict:
     }
     for name in TELEMETRY:
         messages[f"telemetry/{name}"] = {"data": float(getattr(obs, name))}
+    mp = obs.mass_properties
+    for name in MASS_TELEMETRY[:4]:
+        messages[f"telemetry/{name}"] = {"data": float(mp[name])}
+    for axis, value in zip("xyz", mp["cg"]):
+        messages[f"telemetry/cg_{axis}"] = {"data": float(value)}
     return messages
 
 

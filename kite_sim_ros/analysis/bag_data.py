@@ -1,0 +1,98 @@
+"""A flight read back from a bag (any bag with our topics, live or headless) as arrays."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from scipy.spatial.transform import Rotation
+
+from ..model.observables import WORLD_FROM_NED
+
+
+@dataclass
+class Flight:
+    """Time series by topic name without the namespace: `series[name] = (t, values)`."""
+    series: dict = field(default_factory=dict)
+
+    def __getitem__(self, name):
+        return self.series[name]
+
+    def __contains__(self, name):
+        return name in self.series
+
+    def scalar(self, name):
+        """(t, values) of a telemetry/* or power topic."""
+        return self.series[name]
+
+
+def _relative(topic: str) -> str:
+    """'/kite1/telemetry/airspeed' -> 'telemetry/airspeed' (the namespace dropped)."""
+    parts = topic.strip("/").split("/")
+    for k in range(len(parts)):
+        rest = "/".join(parts[k:])
+        if rest in _KNOWN or rest.startswith("telemetry/"):
+            return rest
+    return topic.strip("/")
+
+
+_KNOWN = {"odom", "tether/particles", "kite/particles", "surfaces/state", "winch/state", "power",
+          "wind"}
+
+
+def read_flight(folder) -> Flight:
+    """Every topic of a bag folder into arrays; odom also yields attitude (FRD Euler angles
+    relative to north = downwind, east = right, down) and body rates p, q, r."""
+    raw: dict = {}
+    with AnyReader([Path(folder)]) as reader:
+        for connection, t, data in reader.messages():
+            raw.setdefault(_relative(connection.topic), []).append(
+                (t / 1e9, reader.deserialize(data, connection.msgtype)))
+    flight = Flight()
+    for name, items in raw.items():
+        t = np.array([x[0] for x in items])
+        msgs = [x[1] for x in items]
+        if name == "odom":
+            pos = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
+                            for m in msgs])
+            q = np.array([[m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                           m.pose.pose.orientation.z, m.pose.pose.orientation.w] for m in msgs])
+            rates = np.array([[m.twist.twist.angular.x, -m.twist.twist.angular.y,
+                               -m.twist.twist.angular.z] for m in msgs])      # FLU -> FRD
+            flu = Rotation.from_quat(q).as_matrix()
+            frd = flu @ np.diag([1.0, -1.0, -1.0])
+            yaw, pitch, roll = Rotation.from_matrix(WORLD_FROM_NED @ frd).as_euler("ZYX").T
+            flight.series["position"] = (t, pos)
+            flight.series["euler"] = (t, np.column_stack([roll, pitch, yaw]))
+            flight.series["body_rates"] = (t, rates)
+        elif name in ("tether/particles", "kite/particles"):
+            flight.series[name] = (t, [np.array([[p.position.x, p.position.y, p.position.z]
+                                                 for p in m.poses]) for m in msgs])
+        elif name in ("surfaces/state", "winch/state"):
+            flight.series[name] = (t, np.array([list(m.position) + list(m.velocity) + list(m.effort)
+                                                for m in msgs]))
+        elif name == "wind":
+            flight.series[name] = (t, np.array([[m.vector.x, m.vector.y, m.vector.z] for m in msgs]))
+        else:
+            flight.series[name] = (t, np.array([m.data for m in msgs]))
+    return flight
+
+
+def flight_summary(flight: Flight) -> dict:
+    """The statistics of kite_run's summary, from the bag alone."""
+    t, _ = flight["position"]
+    winch_t, winch = flight["winch/state"]
+    power = flight["power"][1][1:]
+    deg = np.degrees
+    speed = flight["telemetry/airspeed"][1][1:]
+    alpha = flight["telemetry/angle_of_attack"][1][1:]
+    beta = flight["telemetry/sideslip"][1][1:]
+    return {
+        "sim_time": float(t[-1]),
+        "mean_power": float(np.mean(power)), "peak_power": float(np.max(power)),
+        "tether_reeled_out": float(winch[-1, 0] - winch[0, 0]),
+        "airspeed_min": float(speed.min()), "airspeed_max": float(speed.max()),
+        "alpha_min_deg": float(deg(alpha.min())), "alpha_max_deg": float(deg(alpha.max())),
+        "beta_min_deg": float(deg(beta.min())), "beta_max_deg": float(deg(beta.max())),
+    }

@@ -1,0 +1,124 @@
+"""Figures of a flight in the style of the thesis (Figs 7.1, 7.4, 7.10, 7.11), from a bag."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .bag_data import Flight  # noqa: E402
+
+DEG = np.degrees
+
+
+def _panel(ax, t, curves, ylabel):
+    for values, label in curves:
+        ax.plot(t, values, label=label, linewidth=1.0)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if len(curves) > 1:
+        ax.legend(loc="best", fontsize=7)
+
+
+def trajectory(flight: Flight, path: Path) -> None:
+    """3D path of the kite with its projections, start/end, 5 s markers, the ground station and
+    the last tether shape (thesis Fig 7.1)."""
+    t, p = flight["position"]
+    fig = plt.figure(figsize=(9, 7))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*p.T, color="tab:blue", linewidth=1.2, label="kite (m0)")
+    floor = min(0.0, p[:, 2].min())
+    back_y, back_x = p[:, 1].max() + 5, p[:, 0].max() + 5
+    for proj in ((p[:, 0], p[:, 1], np.full(len(t), floor)), (p[:, 0], np.full(len(t), back_y), p[:, 2]),
+                 (np.full(len(t), back_x), p[:, 1], p[:, 2])):
+        ax.plot(*proj, color="0.6", linewidth=0.7)
+    marks = np.searchsorted(t, np.arange(5.0, t[-1], 5.0))
+    ax.scatter(*p[marks].T, color="k", s=8, label="every 5 s")
+    ax.scatter(*p[0], color="tab:green", s=40, label="start")
+    ax.scatter(*p[-1], color="tab:red", s=40, label="end")
+    ax.scatter(0, 0, 0, color="k", marker="^", s=60, label="ground station")
+    if "tether/particles" in flight:
+        tether = flight["tether/particles"][1][-1]
+        ax.plot(*tether.T, color="tab:orange", linewidth=0.8, label="tether at the end")
+    ax.set_xlabel("x downwind [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title("trajectory")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def time_histories(flight: Flight, path: Path) -> None:
+    """Airspeed, position, elevation/azimuth, α/β, body rates, attitude, deflections (Fig 7.10)."""
+    t, p = flight["position"]
+    scalar = lambda name: flight[name][1]  # noqa: E731
+    fig, axes = plt.subplots(7, 1, figsize=(9, 14), sharex=True)
+    _panel(axes[0], t, [(scalar("telemetry/airspeed"), "airspeed")], "airspeed [m/s]")
+    _panel(axes[1], t, [(p[:, 0], "x"), (p[:, 1], "y"), (p[:, 2], "z")], "position [m]")
+    _panel(axes[2], t, [(DEG(scalar("telemetry/elevation")), "elevation"),
+                        (DEG(scalar("telemetry/azimuth")), "azimuth")], "[deg]")
+    _panel(axes[3], t, [(DEG(scalar("telemetry/angle_of_attack")), "α"),
+                        (DEG(scalar("telemetry/sideslip")), "β")], "[deg]")
+    rates = flight["body_rates"][1]
+    _panel(axes[4], t, [(DEG(rates[:, 0]), "p"), (DEG(rates[:, 1]), "q"), (DEG(rates[:, 2]), "r")],
+           "body rates [deg/s]")
+    euler = flight["euler"][1]
+    _panel(axes[5], t, [(DEG(euler[:, 0]), "Φ"), (DEG(euler[:, 1]), "Θ"),
+                        (DEG(np.unwrap(euler[:, 2])), "Ψ")], "attitude [deg]")
+    st, surfaces = flight["surfaces/state"]
+    _panel(axes[6], st, [(DEG(surfaces[:, 0]), "aileron"), (DEG(surfaces[:, 1]), "elevator"),
+                         (DEG(surfaces[:, 2]), "rudder")], "deflection [deg]")
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def power_and_tether(flight: Flight, path: Path) -> None:
+    """Tether force, length, reel-out speed, power, ζ, C_L, C_D, L/D (thesis Fig 7.11)."""
+    wt, winch = flight["winch/state"]
+    scalar = lambda name: flight[name][1]  # noqa: E731
+    t = flight["power"][0]
+    fig, axes = plt.subplots(7, 1, figsize=(9, 14), sharex=True)
+    _panel(axes[0], wt, [(winch[:, 2], "ground"), (scalar("telemetry/tether_force_kite"), "kite")],
+           "tether force [N]")
+    _panel(axes[1], wt, [(winch[:, 0], "")], "tether length [m]")
+    _panel(axes[2], wt, [(winch[:, 1], "")], "reel-out speed [m/s]")
+    _panel(axes[3], t, [(scalar("power") / 1000.0, "")], "power [kW]")
+    _panel(axes[4], t, [(scalar("telemetry/power_harvesting_factor"), "")], "ζ")
+    _panel(axes[5], t, [(scalar("telemetry/lift_coefficient"), "C_L"),
+                        (scalar("telemetry/drag_coefficient"), "C_D")], "coefficient")
+    _panel(axes[6], t, [(scalar("telemetry/lift_to_drag"), "kite"),
+                        (scalar("telemetry/lift_to_drag_with_tether"), "with tether (0.32 C_D,t l d / S)")],
+           "L/D")
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def mass_properties(flight: Flight, path: Path) -> None:
+    """The particle model's mass properties under load, relative to the start (thesis Fig 7.4)."""
+    t = flight["telemetry/Ixx"][0]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    changes = []
+    for name in ("Ixx", "Iyy", "Izz", "Ixz"):
+        values = flight[f"telemetry/{name}"][1]
+        changes.append((100.0 * (values / values[0] - 1.0), name))
+    _panel(axes[0], t, changes, "change [%]")
+    _panel(axes[1], t, [(1000.0 * (flight[f"telemetry/cg_{a}"][1] - flight[f"telemetry/cg_{a}"][1][0]),
+                         f"{a}_cg") for a in "xyz"], "cg shift [mm]")
+    axes[0].set_title("particle model under load (body axes)")
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+FIGURES = {"trajectory.png": trajectory, "time_histories.png": time_histories,
+           "power_and_tether.png": power_and_tether, "mass_properties.png": mass_properties}

@@ -1,0 +1,40 @@
+"""kite_plot BAG [--out DIR]: figures of a flight (thesis Figs 7.1, 7.4, 7.10, 7.11) and
+summary.json, from any bag with our topics (kite_run or the live node)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ..analysis.bag_data import flight_summary, read_flight
+from ..analysis.figures import FIGURES
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="kite_plot", description=__doc__)
+    parser.add_argument("bag", type=Path, help="a rosbag2 bag folder")
+    parser.add_argument("--out", type=Path, help="folder for the figures (default BAG/plots)")
+    args = parser.parse_args(argv)
+    try:
+        flight = read_flight(args.bag)
+    except Exception as e:   # rosbags raises its own errors for missing or broken bags
+        print(f"kite_plot: cannot read {args.bag}: {e}", file=sys.stderr)
+        return 2
+    missing = [t for t in ("position", "winch/state", "power", "telemetry/airspeed") if t not in flight]
+    if missing:
+        print(f"kite_plot: {args.bag} lacks the topics {', '.join(missing)}", file=sys.stderr)
+        return 2
+    out = args.out or args.bag / "plots"
+    out.mkdir(parents=True, exist_ok=True)
+    for name, draw in FIGURES.items():
+        draw(flight, out / name)
+        print(f"  wrote {out / name}")
+    summary = flight_summary(flight)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(f"  wrote {out / 'summary.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
