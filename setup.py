@@ -53,6 +53,7 @@ setup(
             "kite_describe = kite_sim_ros.cli.describe:main",
             "kite_run = kite_sim_ros.cli.run:main",
             "kite_plot = kite_sim_ros.cli.plot:main",
+            "kite_replay = kite_sim_ros.ros.replay:main",
         ],
     },
 )
