@@ -1,0 +1,91 @@
+"""Command validation, clamping and the failsafe of the live node (no DDS needed)."""
+import math
+from types import SimpleNamespace as Msg
+
+import pytest
+
+from kite_sim_ros.ros.commands import CommandState, Failsafe
+
+LIMITS = [math.radians(30)] * 3
+
+
+def surfaces(names, position):
+    return Msg(name=names, position=position, velocity=[], effort=[])
+
+
+def winch(velocity=(), effort=(), name=("winch",)):
+    return Msg(name=list(name), position=[], velocity=list(velocity), effort=list(effort))
+
+
+def test_good_commands_are_taken_and_deflections_clamped():
+    state = CommandState(LIMITS, timeout=0.25)
+    assert state.surfaces_message(surfaces(["aileron", "elevator"], [0.1, 2.0]), now=0.0) is None
+    assert state.winch_message(winch(velocity=[2.0], effort=[math.nan]), now=0.0) is None
+    now = state.current(0.1)
+    assert now["aileron"] == 0.1 and now["elevator"] == pytest.approx(math.radians(30))
+    assert now["rudder"] == 0.0 and now["winch_speed"] == 2.0 and now["winch_force"] is None
+    assert state.counters.accepted == 2 and state.counters.clamped == 1 and not now["failsafe"]
+
+
+@pytest.mark.parametrize("msg,words", [
+    (surfaces(["aileron"], [math.nan]), "finite"),
+    (surfaces(["aileron"], [math.inf]), "finite"),
+    (surfaces(["flap"], [0.1]), "unknown joint"),
+    (surfaces(["aileron", "rudder"], [0.1]), "2 names but 1"),
+    (surfaces([], []), "0 names"),
+    (surfaces(["aileron", "aileron"], [0.1, 0.2]), "twice"),
+])
+def test_bad_surface_commands_are_refused_and_the_last_good_one_stays(msg, words):
+    state = CommandState(LIMITS, timeout=0.25)
+    state.surfaces_message(surfaces(["aileron"], [0.2]), now=0.0)
+    state.winch_message(winch(velocity=[1.0]), now=0.0)
+    reason = state.surfaces_message(msg, now=0.05)
+    assert reason is not None and words in reason
+    assert state.current(0.1)["aileron"] == 0.2 and state.counters.refused == 1
+
+
+@pytest.mark.parametrize("msg,words", [
+    (winch(velocity=[math.nan], effort=[math.nan]), "exactly one"),
+    (winch(), "exactly one"),
+    (winch(velocity=[1.0], effort=[500.0]), "exactly one"),
+    (winch(velocity=[math.inf]), "infinite"),
+    (winch(effort=[-5.0]), "negative"),
+    (winch(velocity=[1.0], name=("drum",)), "winch"),
+    (winch(velocity=[1.0, 2.0]), "one value"),
+])
+def test_bad_winch_commands_are_refused(msg, words):
+    state = CommandState(LIMITS, timeout=0.25)
+    state.winch_message(winch(effort=[800.0]), now=0.0)
+    reason = state.winch_message(msg, now=0.05)
+    assert reason is not None and words in reason
+    assert state.winch_force == 800.0 and state.counters.refused == 1
+
+
+def test_stale_commands_switch_to_the_failsafe_and_back():
+    state = CommandState(LIMITS, timeout=0.25)
+    state.surfaces_message(surfaces(["aileron"], [0.2]), now=0.0)
+    state.winch_message(winch(velocity=[3.0]), now=0.0)
+    assert not state.current(0.2)["failsafe"]
+    stale = state.current(0.3)
+    assert stale["failsafe"] and stale["aileron"] == 0.0 and stale["winch_speed"] == 0.0
+    assert state.counters.stale == 1
+    state.current(0.4)
+    assert state.counters.stale == 1                    # counted once per episode
+    state.surfaces_message(surfaces(["aileron"], [0.1]), now=0.5)
+    state.winch_message(winch(velocity=[2.0]), now=0.5)
+    back = state.current(0.55)
+    assert not back["failsafe"] and back["aileron"] == 0.1 and back["winch_speed"] == 2.0
+
+
+def test_a_holding_failsafe_keeps_the_last_commands():
+    state = CommandState(LIMITS, timeout=0.25, failsafe=Failsafe(surfaces="hold", winch="hold"))
+    state.surfaces_message(surfaces(["rudder"], [-0.1]), now=0.0)
+    state.winch_message(winch(effort=[700.0]), now=0.0)
+    held = state.current(5.0)
+    assert held["failsafe"] and held["rudder"] == -0.1 and held["winch_force"] == 700.0
+
+
+def test_nothing_commanded_yet_is_the_failsafe_but_not_a_stale_episode():
+    state = CommandState(LIMITS, timeout=0.25)
+    now = state.current(1.0)
+    assert now["failsafe"] and now["winch_speed"] == 0.0 and state.counters.stale == 0
