@@ -142,12 +142,13 @@ def _child(folder, flush_seconds):
                              str(flush_seconds)], stdout=subprocess.PIPE, text=True, env=env)
 
 
-def _progress_until(child, sim_time):
+def _progress_until(child, sim_time, wall_seconds=0.0):
+    """Progress lines until the child reached sim_time and ran wall_seconds since its first."""
     progress = []
     for line in child.stdout:
         wall, t = map(float, line.split())
         progress.append((wall, t))
-        if t >= sim_time:
+        if t >= sim_time and wall - progress[0][0] >= wall_seconds:
             return progress
     raise AssertionError("the recording child stopped early")
 
@@ -161,7 +162,7 @@ def _last_odom_time(folder):
 def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
     folder = tmp_path / "killed"
     child = _child(folder, 1.0)
-    progress = _progress_until(child, 8.0)
+    progress = _progress_until(child, 2.0, wall_seconds=3.0)   # several flushes have happened
     killed_at = time.monotonic()
     child.send_signal(signal.SIGKILL)
     child.wait()

@@ -1,0 +1,37 @@
+"""Plain-data messages (kite_sim_ros.io.messages) into rclpy message objects."""
+from __future__ import annotations
+
+import importlib
+from functools import lru_cache
+
+
+@lru_cache(maxsize=None)
+def message_class(type_name: str):
+    """The rclpy message class of 'pkg/msg/Type'."""
+    pkg, kind, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def fill(msg, data: dict):
+    """Set the fields of an rclpy message from nested plain data; returns the message."""
+    for key, value in data.items():
+        if isinstance(value, dict):
+            fill(getattr(msg, key), value)
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            element = _element_class(msg, key)
+            setattr(msg, key, [fill(element(), item) for item in value])
+        else:
+            setattr(msg, key, value)
+    return msg
+
+
+def _element_class(msg, field: str):
+    """The message class of the elements of a sequence field, from the rosidl type info."""
+    spec = msg.SLOT_TYPES[msg.__slots__.index(f"_{field}")]
+    namespace = ".".join(spec.value_type.namespaces)
+    return getattr(importlib.import_module(namespace), spec.value_type.name)
+
+
+def to_ros(type_name: str, data: dict):
+    """A new rclpy message of type pkg/msg/Type holding `data`."""
+    return fill(message_class(type_name)(), data)

@@ -1,0 +1,211 @@
+"""kite_sim: the simulation node (DESIGN.md §2). It reads parameters, turns command messages
+into Simulator inputs, steps the model on a 50 Hz wall-clock schedule (realtime) or as fast as
+it can (fast, publishing /clock), and publishes the Observation's messages; nothing else."""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections import deque
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import SetBool, Trigger
+
+from ..io.messages import TOPIC_TYPES, observation_messages
+from ..io.recorder import BagRecorder
+from ..io.schema import ConfigError, build
+from ..model.atmosphere import Environment
+from ..sim.initial_state import InitialState
+from ..sim.scenario import TetherSpec
+from ..sim.simulator import Inputs, Simulator
+from ..sim.solvers import SolverSettings
+from .commands import CommandState, Failsafe
+from .convert import message_class, to_ros
+
+TIME_MODES = ("realtime", "fast")
+PARAMETERS = {   # name: default (ROS parameters are flat; dots group them in config/sim.yaml)
+    "kite": "ap2", "rate_hz": 50.0, "time_mode": "realtime", "command_timeout": 0.25,
+    "failsafe.surfaces": "neutral", "failsafe.winch": "stop", "record": "", "solver": "radau5dae",
+    "environment.v_ref": 6.92, "environment.z_ref": 6.0, "environment.profile": "fitted",
+    "tether.segments": 6, "tether.length": 150.0, "tether.diameter": 0.004, "free_flight": False,
+    "initial.elevation_deg": 60.0, "initial.azimuth_deg": 0.0, "initial.pitch_deg": 0.0,
+    "initial.height": 200.0,
+}
+
+
+def _group(values: dict, prefix: str) -> dict:
+    return {k[len(prefix) + 1:]: v for k, v in values.items() if k.startswith(prefix + ".")}
+
+
+class KiteSimNode(Node):
+    def __init__(self):
+        super().__init__("kite_sim")
+        for name, default in PARAMETERS.items():
+            self.declare_parameter(name, default)
+        p = {name: self.get_parameter(name).value for name in PARAMETERS}
+        where = "kite_sim parameters"
+        try:
+            if p["time_mode"] not in TIME_MODES:
+                raise ConfigError(where, "time_mode", f"must be one of {', '.join(TIME_MODES)}")
+            if not p["rate_hz"] > 0:
+                raise ConfigError(where, "rate_hz", "must be > 0")
+            environment = build(Environment, _group(p, "environment"), where, "environment")
+            tether = None if p["free_flight"] else build(TetherSpec, _group(p, "tether"), where, "tether")
+            initial = InitialState(tether_length=tether.length if tether else 150.0,
+                                   **_group(p, "initial"))
+            failsafe = build(Failsafe, _group(p, "failsafe"), where, "failsafe")
+            solver = build(SolverSettings, {"name": p["solver"]}, where, "solver")
+        except ConfigError as e:
+            self.get_logger().fatal(str(e))
+            raise
+        self.dt, self.mode = 1.0 / p["rate_hz"], p["time_mode"]
+        start = time.perf_counter()
+        self.sim = Simulator(p["kite"], environment=environment,
+                             tether=tether.parameters() if tether else None, initial=initial,
+                             solver=solver)
+        self.sim.step(self.dt)            # compile and warm the whole step before real time
+        self.sim.reset()
+        self.get_logger().info(f"{self.sim.kite.name} ready in {time.perf_counter() - start:.2f} s "
+                               f"({self.mode}, {p['rate_hz']:g} Hz, {solver.name})")
+        self.commands = CommandState(self.sim.limits, p["command_timeout"], failsafe)
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        commands = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.pubs = {t: self.create_publisher(message_class(ty), t, reliable) for t, ty in TOPIC_TYPES.items()}
+        self.clock_pub = self.create_publisher(Clock, "/clock", reliable) if self.mode == "fast" else None
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
+        self.create_subscription(JointState, "controls/surfaces", self._on_surfaces, commands)
+        self.create_subscription(JointState, "controls/winch", self._on_winch, commands)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.create_service(SetBool, "~/pause", self._on_pause)
+        self.recorder = BagRecorder(p["record"], namespace=self.get_namespace()) if p["record"] else None
+        self.paused = False
+        self.compute, self.lateness = deque(maxlen=int(p["rate_hz"])), deque(maxlen=int(p["rate_hz"]))
+        self.overruns = self.window_overruns = 0
+        self.solver_failures = 0
+        self.next_due = time.monotonic()
+        self.wall_start, self.sim_start = time.monotonic(), 0.0
+        self.create_timer(0.0 if self.mode == "fast" else self.dt, self._on_timer)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self._publish(self.sim.observation)
+
+    # -- inputs --------------------------------------------------------------------------
+    def _on_surfaces(self, msg):
+        self._warn_refused(self.commands.surfaces_message(msg, time.monotonic()), "controls/surfaces")
+
+    def _on_winch(self, msg):
+        self._warn_refused(self.commands.winch_message(msg, time.monotonic()), "controls/winch")
+
+    def _warn_refused(self, reason, topic):
+        if reason is not None:
+            self.get_logger().warning(f"{topic} refused: {reason} (the last good command stays)",
+                                      throttle_duration_sec=1.0)
+
+    def _on_reset(self, request, response):
+        self.sim.reset()
+        self._publish(self.sim.observation)
+        response.success, response.message = True, "reset to the initial state"
+        return response
+
+    def _on_pause(self, request, response):
+        self.paused = bool(request.data)
+        response.success, response.message = True, "paused" if self.paused else "running"
+        return response
+
+    # -- the step ------------------------------------------------------------------------
+    def _on_timer(self):
+        now = time.monotonic()
+        if self.mode == "realtime":
+            self.lateness.append(max(0.0, now - self.next_due))
+            self.next_due += self.dt
+            if now - self.next_due > 5 * self.dt:      # far behind: do not try to catch up
+                self.next_due = now + self.dt
+        if self.paused:
+            return
+        c = self.commands.current(now)
+        inputs = Inputs(aileron=c["aileron"], elevator=c["elevator"], rudder=c["rudder"],
+                        winch_speed=c["winch_speed"], winch_force=c["winch_force"])
+        start = time.perf_counter()
+        o = self.sim.step(self.dt, inputs)
+        self._publish(o)
+        elapsed = time.perf_counter() - start
+        self.compute.append(elapsed)
+        if self.mode == "realtime" and elapsed > self.dt:
+            self.overruns += 1
+            self.window_overruns += 1
+        self.solver_failures += o.solver.failed
+
+    def _publish(self, o):
+        for topic, data in observation_messages(o).items():
+            self.pubs[topic].publish(to_ros(TOPIC_TYPES[topic], data))
+        if self.clock_pub is not None:
+            clock = Clock()
+            clock.clock.sec, clock.clock.nanosec = divmod(int(round(o.time * 1e9)), 1_000_000_000)
+            self.clock_pub.publish(clock)
+        if self.recorder is not None:
+            self.recorder.write_observation(o)
+
+    def _publish_diagnostics(self):
+        compute = np.array(self.compute) * 1000.0 if self.compute else np.zeros(1)
+        lateness = np.array(self.lateness) * 1000.0 if self.lateness else np.zeros(1)
+        wall = time.monotonic() - self.wall_start
+        rtf = self.sim.time / wall if wall > 0 else 0.0
+        status = DiagnosticStatus(name=f"{self.get_name()}: step", hardware_id=self.sim.kite.name)
+        if self.mode == "realtime" and compute.mean() > 1000.0 * self.dt:
+            status.level, status.message = DiagnosticStatus.ERROR, "cannot keep up with the rate"
+        elif self.window_overruns:
+            status.level, status.message = DiagnosticStatus.WARN, f"{self.window_overruns} overruns"
+        else:
+            status.level, status.message = DiagnosticStatus.OK, "ok"
+        c = self.commands.counters
+        values = {
+            "compute_mean_ms": compute.mean(), "compute_p99_ms": np.percentile(compute, 99),
+            "compute_max_ms": compute.max(), "overruns": self.overruns,
+            "lateness_max_ms": lateness.max(), "real_time_factor": rtf,
+            "solver_failures": self.solver_failures,
+            "solver_residuals_last_step": self.sim.observation.solver.residual_evaluations,
+            "commands_accepted": c.accepted, "commands_clamped": c.clamped,
+            "commands_refused": c.refused, "commands_stale": c.stale,
+            "failsafe": self.commands.in_failsafe, "sim_time": self.sim.time,
+        }
+        status.values = [KeyValue(key=k, value=f"{v:.4g}" if isinstance(v, float) else str(v))
+                         for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(array)
+        self.window_overruns = 0
+
+    def close(self):
+        if self.recorder is not None:
+            self.recorder.close()
+
+
+def main(argv=None) -> int:
+    rclpy.init(args=argv if argv is not None else sys.argv)
+    try:
+        node = KiteSimNode()
+    except (ConfigError, FileNotFoundError) as e:
+        print(f"kite_sim: {e}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    except Exception:
+        if rclpy.ok():          # a real error; otherwise SIGTERM shut the context mid-publish
+            raise
+    finally:
+        node.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
