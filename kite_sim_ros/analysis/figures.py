@@ -23,6 +23,18 @@ def _panel(ax, t, curves, ylabel):
         ax.legend(loc="best", fontsize=7)
 
 
+def _stacked(rows: int, height: float = 2.0):
+    """A column of panels sharing the time axis."""
+    return plt.subplots(rows, 1, figsize=(9, height * rows), sharex=True)
+
+
+def _finish(fig, axes, path: Path, dpi: int = 100) -> None:
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 def trajectory(flight: Flight, path: Path) -> None:
     """3D path of the kite with its projections, start/end, 5 s markers, the ground station and
     the last tether shape (thesis Fig 7.1)."""
@@ -57,7 +69,7 @@ def time_histories(flight: Flight, path: Path) -> None:
     """Airspeed, position, elevation/azimuth, α/β, body rates, attitude, deflections (Fig 7.10)."""
     t, p = flight["position"]
     scalar = lambda name: flight[name][1]  # noqa: E731
-    fig, axes = plt.subplots(7, 1, figsize=(9, 14), sharex=True)
+    fig, axes = _stacked(7)
     _panel(axes[0], t, [(scalar("telemetry/airspeed"), "airspeed")], "airspeed [m/s]")
     _panel(axes[1], t, [(p[:, 0], "x"), (p[:, 1], "y"), (p[:, 2], "z")], "position [m]")
     _panel(axes[2], t, [(DEG(scalar("telemetry/elevation")), "elevation"),
@@ -73,10 +85,7 @@ def time_histories(flight: Flight, path: Path) -> None:
     st, surfaces = flight["surfaces/state"]
     _panel(axes[6], st, [(DEG(surfaces[:, 0]), "aileron"), (DEG(surfaces[:, 1]), "elevator"),
                          (DEG(surfaces[:, 2]), "rudder")], "deflection [deg]")
-    axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def power_and_tether(flight: Flight, path: Path) -> None:
@@ -84,7 +93,7 @@ def power_and_tether(flight: Flight, path: Path) -> None:
     wt, winch = flight["winch/state"]
     scalar = lambda name: flight[name][1]  # noqa: E731
     t = flight["power"][0]
-    fig, axes = plt.subplots(7, 1, figsize=(9, 14), sharex=True)
+    fig, axes = _stacked(7)
     _panel(axes[0], wt, [(winch[:, 2], "ground"), (scalar("telemetry/tether_force_kite"), "kite")],
            "tether force [N]")
     _panel(axes[1], wt, [(winch[:, 0], "")], "tether length [m]")
@@ -96,16 +105,13 @@ def power_and_tether(flight: Flight, path: Path) -> None:
     _panel(axes[6], t, [(scalar("telemetry/lift_to_drag"), "kite"),
                         (scalar("telemetry/lift_to_drag_with_tether"), "with tether (0.32 C_D,t l d / S)")],
            "L/D")
-    axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def mass_properties(flight: Flight, path: Path) -> None:
     """The particle model's mass properties under load, relative to the start (thesis Fig 7.4)."""
     t = flight["telemetry/Ixx"][0]
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, axes = _stacked(2, height=3.0)
     changes = []
     for name in ("Ixx", "Iyy", "Izz", "Ixz"):
         values = flight[f"telemetry/{name}"][1]
@@ -114,10 +120,7 @@ def mass_properties(flight: Flight, path: Path) -> None:
     _panel(axes[1], t, [(1000.0 * (flight[f"telemetry/cg_{a}"][1] - flight[f"telemetry/cg_{a}"][1][0]),
                          f"{a}_cg") for a in "xyz"], "cg shift [mm]")
     axes[0].set_title("particle model under load (body axes)")
-    axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 FIGURES = {"trajectory.png": trajectory, "time_histories.png": time_histories,

@@ -5,7 +5,6 @@ published as they are: nothing is deserialised."""
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 import time
 from pathlib import Path
@@ -16,11 +15,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-
-def message_class(type_name: str):
-    """The rclpy message class of 'pkg/msg/Type'."""
-    pkg, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+from .convert import message_class
 
 
 def read_messages(bag: Path):

@@ -3,7 +3,6 @@ into Simulator inputs, steps the model on a 50 Hz wall-clock schedule (realtime)
 it can (fast, publishing /clock), and publishes the Observation's messages; nothing else."""
 from __future__ import annotations
 
-import math
 import sys
 import time
 from collections import deque
