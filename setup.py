@@ -55,6 +55,7 @@ setup(
             "kite_plot = kite_sim_ros.cli.plot:main",
             "kite_replay = kite_sim_ros.ros.replay:main",
             "kite_sim = kite_sim_ros.ros.sim_node:main",
+            "kite_pub = kite_sim_ros.ros.pub:main",
         ],
     },
 )

@@ -11,7 +11,9 @@ from kite_sim_ros.sim.solvers import SolverSettings
 sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
 recorder = BagRecorder(sys.argv[1], flush_seconds=float(sys.argv[2]), handle_signals=True)
 recorder.write_observation(sim.observation)
-while True:
+while not recorder.stop_requested:
     o = sim.step(0.02)
     recorder.write_observation(o)
     print(f"{time.monotonic():.6f} {o.time:.6f}", flush=True)
+recorder.close()
+sys.exit(128 + recorder.stop_requested)

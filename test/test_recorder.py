@@ -134,6 +134,11 @@ def test_message_frames_and_conventions(flight):
                               "drag_coefficient", "lift_to_drag", "elevation", "azimuth", "course",
                               "height", "power_harvesting_factor"}
     assert flu_quaternion((1.0, 0.0, 0.0, 0.0)) == {"x": 1.0, "y": 0.0, "z": -0.0, "w": -0.0}
+    kite, tether = m["markers"]["markers"]
+    ends = np.array([[q["x"], q["y"], q["z"]] for q in kite["points"]])
+    np.testing.assert_array_equal(ends[:2], o.kite_positions[[3, 2]])    # the wing, tip to tip
+    np.testing.assert_array_equal(ends[4:6], o.kite_positions[[4, 5]])   # the fin
+    assert tether["type"] == 4 and len(tether["points"]) == len(o.tether_positions)
 
 
 def _child(folder, flush_seconds):
@@ -161,7 +166,7 @@ def _last_odom_time(folder):
 
 def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
     folder = tmp_path / "killed"
-    child = _child(folder, 1.0)
+    child = _child(folder, 0.5)                     # the recorder's default interval
     progress = _progress_until(child, 2.0, wall_seconds=3.0)   # several flushes have happened
     killed_at = time.monotonic()
     child.send_signal(signal.SIGKILL)

@@ -38,7 +38,7 @@ def _relative(topic: str) -> str:
 
 
 _KNOWN = {"odom", "tether/particles", "kite/particles", "surfaces/state", "winch/state", "power",
-          "wind"}
+          "wind", "markers"}
 
 
 def read_flight(folder) -> Flight:
@@ -72,6 +72,8 @@ def read_flight(folder) -> Flight:
         elif name in ("surfaces/state", "winch/state"):
             flight.series[name] = (t, np.array([list(m.position) + list(m.velocity) + list(m.effort)
                                                 for m in msgs]))
+        elif name == "markers":
+            continue                                   # drawing only; the particles are above
         elif name == "wind":
             flight.series[name] = (t, np.array([[m.vector.x, m.vector.y, m.vector.z] for m in msgs]))
         else:

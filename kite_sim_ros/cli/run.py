@@ -64,6 +64,8 @@ def main(argv=None) -> int:
         print(format_summary(summary))
         if out is not None:
             print(f"  bag: {out}")
+    if summary["stopped_by_signal"]:
+        return 128 + summary["stopped_by_signal"]
     return 0
 
 

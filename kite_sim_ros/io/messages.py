@@ -27,6 +27,7 @@ TOPIC_TYPES = {
     "winch/state": "sensor_msgs/msg/JointState",
     "power": FLOAT64,
     "wind": "geometry_msgs/msg/Vector3Stamped",
+    "markers": "visualization_msgs/msg/MarkerArray",
 }
 # telemetry/<name>: std_msgs/Float64, from the Observation attribute of the same name
 TELEMETRY = ("airspeed", "angle_of_attack", "sideslip", "lift_coefficient", "drag_coefficient",
@@ -95,6 +96,7 @@ def observation_messages(obs) -> dict:
         "power": {"data": float(obs.power)},
         "wind": {"header": header, "vector": _vector(obs.wind)},
     }
+    messages["markers"] = {"markers": kite_markers(header, obs)}
     for name in TELEMETRY:
         messages[f"telemetry/{name}"] = {"data": float(getattr(obs, name))}
     mp = obs.mass_properties
@@ -103,6 +105,30 @@ def observation_messages(obs) -> dict:
     for axis, value in zip("xyz", mp["cg"]):
         messages[f"telemetry/cg_{axis}"] = {"data": float(value)}
     return messages
+
+
+LINE_STRIP, LINE_LIST = 4, 5     # visualization_msgs/Marker types
+HT_TO_WING_SPAN = 0.25           # the HT is drawn through m4 at this fraction of m2-m3
+
+
+def _marker(header, marker_id, kind, points, width, rgba) -> dict:
+    r, g, b, a = rgba
+    return {"header": header, "ns": "kite", "id": marker_id, "type": kind, "action": 0,
+            "pose": {"position": _vector((0, 0, 0)), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "scale": _vector((width, 0.0, 0.0)), "color": {"r": r, "g": g, "b": b, "a": a},
+            "points": [_vector(p) for p in points]}
+
+
+def kite_markers(header: dict, obs) -> list:
+    """The kite as lines between its particles (wing m3-m2, fuselage m1-m4, fin m4-m5, and the
+    HT through m4 along the span) and the tether as a line strip, in `map`."""
+    p = obs.kite_positions
+    span = p[2] - p[3]
+    ht = HT_TO_WING_SPAN * span / 2.0
+    lines = [p[3], p[2], p[1], p[4], p[4], p[5], p[4] - ht, p[4] + ht]
+    # colours are float32 in the message: binary fractions survive the round trip exactly
+    return [_marker(header, 0, LINE_LIST, lines, 0.08, (0.875, 0.875, 0.9375, 1.0)),
+            _marker(header, 1, LINE_STRIP, obs.tether_positions, 0.03, (1.0, 0.5, 0.0, 1.0))]
 
 
 # --- message definitions (the ros2msg schema text of a bag) ----------------------------------

@@ -2,9 +2,11 @@
 `metadata.yaml`, profile ros2, ros2msg schemas, CDR messages, log time = publish time =
 simulation time, channel metadata `offered_qos_profiles`, a `rosbag2` metadata record.
 
-It streams: every `flush_seconds` of wall time the open chunk is closed and written, followed by
-a provisional MCAP footer that the next write replaces, and metadata.yaml is rewritten; a process
-killed at any moment leaves a bag that opens, missing at most the last interval.
+It streams: every `flush_seconds` (0.5 s) of wall time the open chunk is closed and written,
+followed by a provisional MCAP footer that the next write replaces, and metadata.yaml is
+rewritten; a process killed at any moment leaves a bag that opens, missing at most the last
+interval. With handle_signals, SIGINT/SIGTERM only set `stop_requested`: the loop that writes
+stops at its next step and closes the bag (a second signal interrupts at once).
 """
 from __future__ import annotations
 
@@ -73,7 +75,7 @@ def _duration(ns: int) -> dict:
 class BagRecorder:
     """Records messages (plain data) into a rosbag2 MCAP bag folder."""
 
-    def __init__(self, folder, topics=None, namespace: str = "", flush_seconds: float = 1.0,
+    def __init__(self, folder, topics=None, namespace: str = "", flush_seconds: float = 0.5,
                  handle_signals: bool = False):
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
@@ -88,6 +90,7 @@ class BagRecorder:
         self._first = self._last = None
         self._last_flush = time.monotonic()
         self.closed = False
+        self.stop_requested = 0            # the signal that asked to stop, 0 for none
         self._write_metadata()
         if handle_signals:
             for sig in (signal.SIGINT, signal.SIGTERM):
@@ -176,11 +179,48 @@ class BagRecorder:
         self._write_metadata()
 
     def _on_signal(self, signum, frame):
-        self.close()
-        raise KeyboardInterrupt if signum == signal.SIGINT else SystemExit(128 + signum)
+        # Only ask: closing here could re-enter the writer in the middle of a message.
+        if self.stop_requested:
+            raise KeyboardInterrupt
+        self.stop_requested = signum
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+
+class ThreadedRecorder:
+    """A BagRecorder fed through a queue by a worker thread, so that converting, encoding,
+    compressing and writing never delay the caller's step (the live node's 50 Hz schedule)."""
+
+    def __init__(self, recorder: BagRecorder, max_queue: int = 3000):
+        import queue
+        import threading
+        self.recorder = recorder
+        self._queue = queue.Queue(maxsize=max_queue)
+        self.dropped = 0
+        self._thread = threading.Thread(target=self._run, name="bag-recorder", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            obs = self._queue.get()
+            if obs is None:
+                return
+            self.recorder.write_observation(obs)
+
+    def write_observation(self, obs) -> None:
+        """Queue an observation; if the writer fell a minute behind, count it as dropped."""
+        import queue
+        try:
+            self._queue.put_nowait(obs)
+        except queue.Full:
+            self.dropped += 1
+
+    def close(self) -> None:
+        """Write everything queued, then finish the bag."""
+        self._queue.put(None)
+        self._thread.join()
+        self.recorder.close()

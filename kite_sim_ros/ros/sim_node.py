@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from ..io.messages import TOPIC_TYPES, observation_messages
-from ..io.recorder import BagRecorder
+from ..io.recorder import BagRecorder, ThreadedRecorder
 from ..io.schema import ConfigError, build
 from ..model.atmosphere import Environment
 from ..sim.initial_state import InitialState
@@ -82,7 +82,8 @@ class KiteSimNode(Node):
         self.create_subscription(JointState, "controls/winch", self._on_winch, commands)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(SetBool, "~/pause", self._on_pause)
-        self.recorder = BagRecorder(p["record"], namespace=self.get_namespace()) if p["record"] else None
+        self.recorder = (ThreadedRecorder(BagRecorder(p["record"], namespace=self.get_namespace()))
+                         if p["record"] else None)
         self.paused = False
         self.compute, self.lateness = deque(maxlen=int(p["rate_hz"])), deque(maxlen=int(p["rate_hz"]))
         self.overruns = self.window_overruns = 0
@@ -171,6 +172,8 @@ class KiteSimNode(Node):
             "commands_accepted": c.accepted, "commands_clamped": c.clamped,
             "commands_refused": c.refused, "commands_stale": c.stale,
             "failsafe": self.commands.in_failsafe, "sim_time": self.sim.time,
+            "crashed": self.sim.crashed,
+            "recording_dropped": self.recorder.dropped if self.recorder is not None else 0,
         }
         status.values = [KeyValue(key=k, value=f"{v:.4g}" if isinstance(v, float) else str(v))
                          for k, v in values.items()]

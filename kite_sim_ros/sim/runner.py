@@ -97,9 +97,11 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
                 recorder.write_observation(o)
             if progress is not None:
                 progress(o.time)
-            if o.crashed:
+            if o.crashed or (recorder is not None and recorder.stop_requested):
                 break
     finally:
         if recorder is not None:
             recorder.close()
-    return stats.summary(time.perf_counter() - start)
+    summary = stats.summary(time.perf_counter() - start)
+    summary["stopped_by_signal"] = int(recorder.stop_requested) if recorder is not None else 0
+    return summary

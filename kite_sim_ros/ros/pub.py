@@ -1,0 +1,60 @@
+"""kite_pub FILE [--rate HZ] [--count N] [--topic T]: publish a message from a YAML file like
+those in msg_examples/ (keys topic, type, message), since there is no ros2 CLI here. Commands
+are published best effort, as kite_sim subscribes to them; --count 0 publishes until Ctrl-C."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+import yaml
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from .convert import message_class, to_ros
+
+
+def load_example(path: Path):
+    """(topic, type name, message as plain data) of an example file; ValueError if malformed."""
+    data = yaml.safe_load(path.read_text())
+    if not isinstance(data, dict) or not {"topic", "type", "message"} <= set(data):
+        raise ValueError(f"{path}: needs the keys topic, type and message")
+    return data["topic"], data["type"], data["message"]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="kite_pub", description=__doc__)
+    parser.add_argument("file", type=Path)
+    parser.add_argument("--rate", type=float, default=20.0, help="messages per second")
+    parser.add_argument("--count", type=int, default=1, help="how many (0: until Ctrl-C)")
+    parser.add_argument("--topic", help="publish on this topic instead of the file's")
+    args, ros_args = parser.parse_known_args(argv)
+    try:
+        topic, type_name, data = load_example(args.file)
+        message = to_ros(type_name, data)
+    except (OSError, ValueError, yaml.YAMLError, AttributeError, TypeError, ImportError) as e:
+        print(f"kite_pub: {args.file}: {e}", file=sys.stderr)
+        return 2
+    rclpy.init(args=ros_args)
+    node = rclpy.create_node("kite_pub")
+    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+    publisher = node.create_publisher(message_class(type_name), args.topic or topic, qos)
+    sent = 0
+    try:
+        while args.count == 0 or sent < args.count:
+            if hasattr(message, "header"):
+                message.header.stamp = node.get_clock().now().to_msg()
+            publisher.publish(message)
+            sent += 1
+            time.sleep(1.0 / args.rate)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
