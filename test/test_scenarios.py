@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -169,3 +170,23 @@ def test_the_rigidity_case_read_back_from_its_bag_stays_rigid(rigidity_run):
 def test_kite_plot_refuses_what_is_not_a_bag(tmp_path):
     result = kite_plot(tmp_path / "nothing")
     assert result.returncode == 2 and "cannot read" in result.stderr
+
+
+def test_a_kite_run_killed_mid_run_leaves_a_bag_that_opens(tmp_path):
+    exe = shutil.which("kite_run", path=os.path.dirname(sys.executable))
+    cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.cli.run"]
+    out = tmp_path / "killed"
+    run = subprocess.Popen(cmd + ["case1_rigidity", "--out", str(out)], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not (out / "metadata.yaml").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(4.0)                                        # several flushes into the flight
+    run.kill()
+    run.wait()
+    data = read_bag(out)
+    odom = [t for t, _ in data["/odom"]]
+    assert len(odom) > 50 and odom == sorted(odom)
+    # every topic got the same steps, but for at most the last flush interval's worth
+    counts = {topic: len(messages) for topic, messages in data.items()}
+    assert max(counts.values()) - min(counts.values()) <= 1

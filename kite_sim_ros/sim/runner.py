@@ -10,6 +10,7 @@ import numpy as np
 
 from ..control.schedule import ControlRow, ControlSchedule
 from ..io.recorder import BagRecorder
+from ..model.dynamics import wind_velocity
 from .scenario import Scenario
 from .simulator import Simulator
 from .trim import glide_trim
@@ -20,12 +21,12 @@ def build(scenario: Scenario) -> tuple[Simulator, ControlSchedule]:
     holds the trim elevator unless the rows say otherwise)."""
     tether = scenario.tether.parameters() if scenario.tether is not None else None
     initial = scenario.initial_state()
-    defaults = ControlRow(0.0, 0.0, 0.0, 0.0, 0.0 if tether is not None else 0.0)
+    defaults = ControlRow(0.0, aileron_deg=0.0, elevator_deg=0.0, rudder_deg=0.0, winch_speed=0.0)
     sim = Simulator(scenario.kite, environment=scenario.environment, tether=tether,
                     initial=initial, solver=scenario.solver)
     if tether is None and scenario.initial.trim_airspeed is not None:
         height = initial.position[2] if initial.position is not None else initial.height
-        wind = float(sim.model.v_ref) * _wind_factor_at(sim, height)
+        wind = float(wind_velocity(height, sim.model))
         trimmed, elevator = glide_trim(sim.model, sim.particles, airspeed=scenario.initial.trim_airspeed,
                                        height=height, wind=wind)
         if initial.position is not None:
@@ -34,11 +35,6 @@ def build(scenario: Scenario) -> tuple[Simulator, ControlSchedule]:
                         initial=trimmed, solver=scenario.solver)
         defaults = dataclasses.replace(defaults, elevator_deg=math.degrees(elevator))
     return sim, ControlSchedule(scenario.controls, defaults)
-
-
-def _wind_factor_at(sim, z):
-    from ..model.dynamics import wind_velocity
-    return wind_velocity(z, sim.model) / sim.model.v_ref if sim.model.v_ref else 0.0
 
 
 class FlightStatistics:
