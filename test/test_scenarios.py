@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from rosbags.highlevel import AnyReader
 
 from kite_sim_ros.control.schedule import ControlRow, ControlSchedule

@@ -22,10 +22,6 @@ class Flight:
     def __contains__(self, name):
         return name in self.series
 
-    def scalar(self, name):
-        """(t, values) of a telemetry/* or power topic."""
-        return self.series[name]
-
 
 def _relative(topic: str) -> str:
     """'/kite1/telemetry/airspeed' -> 'telemetry/airspeed' (the namespace dropped)."""
