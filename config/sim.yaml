@@ -4,7 +4,8 @@
   ros__parameters:
     kite: ap2                   # a name under config/kites or a path
     rate_hz: 50.0
-    time_mode: realtime         # realtime (wall-paced) | fast (as fast as it can, publishes /clock)
+    time_mode: realtime         # realtime (wall-paced) | fast (as fast as it can) | lockstep (one step
+                                # per controller answer); fast and lockstep publish /clock
     command_timeout: 0.25       # s: older commands switch to the failsafe
     failsafe.surfaces: neutral  # neutral | hold
     failsafe.winch: stop        # stop (speed 0: the brake holds) | hold
@@ -21,3 +22,8 @@
     initial.azimuth_deg: 0.0
     initial.pitch_deg: 0.0
     initial.height: 200.0       # free flight start height
+    # lockstep: step once every topic listed has a command stamped at or after the last published
+    # time (a controller answering odom stamps its command with odom's stamp); a controller that
+    # only commands the surfaces sets [surfaces]. Silent for `timeout` s of wall time: step anyway.
+    lockstep.wait_for: [surfaces, winch]
+    lockstep.timeout: 1.0

@@ -89,3 +89,35 @@ def test_nothing_commanded_yet_is_the_failsafe_but_not_a_stale_episode():
     state = CommandState(LIMITS, timeout=0.25)
     now = state.current(1.0)
     assert now["failsafe"] and now["winch_speed"] == 0.0 and state.counters.stale == 0
+
+
+# -- lockstep (DESIGN.md §2) ----------------------------------------------------------------------
+from kite_sim_ros.ros.lockstep import Lockstep, LockstepSettings  # noqa: E402
+
+
+def test_lockstep_waits_for_every_listed_topic_at_or_after_the_step():
+    lock = Lockstep(LockstepSettings(timeout=1.0), now=0.0)
+    lock.stepped(20_000_000, now=0.0)
+    lock.heard("surfaces", 20_000_000)
+    assert not lock.due(now=0.1)                 # the winch has not answered
+    lock.heard("winch", 19_999_999)              # an answer to the step before
+    assert not lock.due(now=0.2)
+    lock.heard("winch", 20_000_000)
+    assert lock.due(now=0.3) and lock.timeouts == 0
+    lock.stepped(40_000_000, now=0.3)
+    assert not lock.due(now=0.4)                 # the same answers do not step twice
+
+
+def test_lockstep_steps_on_timeout_and_counts_it():
+    lock = Lockstep(LockstepSettings(wait_for=("surfaces",), timeout=0.5), now=10.0)
+    assert not lock.due(now=10.4)
+    assert lock.due(now=10.5) and lock.timeouts == 1
+    lock.heard("winch", 10**12)                  # not awaited: changes nothing
+    lock.stepped(20_000_000, now=10.5)
+    assert not lock.due(now=10.6)
+
+
+def test_lockstep_settings_refuse_unknown_topics():
+    from kite_sim_ros.io.schema import ConfigError, build
+    with pytest.raises(ConfigError, match=r"lockstep.wait_for\[1\]: must be one of"):
+        build(LockstepSettings, {"wait_for": ["surfaces", "flaps"]}, "kite_sim parameters", "lockstep")

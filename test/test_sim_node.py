@@ -21,32 +21,48 @@ from std_srvs.srv import Trigger  # noqa: E402
 
 from kite_sim_ros.io.messages import TOPIC_TYPES  # noqa: E402
 
-DOMAIN = 100 + os.getpid() % 50
+DOMAIN = 20 + os.getpid() % 60     # each test below that starts its own nodes adds 60 or 120
+
+
+def launch(*parameters, namespace="", domain=DOMAIN):
+    """kite_sim in a subprocess of its own, in this test's ROS domain."""
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    exe = shutil.which("kite_sim", path=os.path.dirname(sys.executable))
+    cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.ros.sim_node"]
+    args = ["--ros-args"] + [a for p in parameters for a in ("-p", p)]
+    if namespace:
+        args += ["-r", f"__ns:={namespace}"]
+    return subprocess.Popen(cmd + args, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
 
 
 class Harness:
     """The node under test in a subprocess, and a listener node in this process."""
 
-    def __init__(self, bag):
-        env = {**os.environ, "ROS_DOMAIN_ID": str(DOMAIN), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-        exe = shutil.which("kite_sim", path=os.path.dirname(sys.executable))
-        cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.ros.sim_node"]
-        self.process = subprocess.Popen(
-            cmd + ["--ros-args", "-p", "environment.v_ref:=35.0", "-p", f"record:={bag}"],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    def __init__(self, *parameters, namespace="", domain=DOMAIN, listener_parameters=()):
+        self.process = launch(*parameters, namespace=namespace, domain=domain)
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = rclpy.create_node("test_listener", context=self.context)
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("test_listener", context=self.context,
+                                      parameter_overrides=list(listener_parameters))
+        ns = namespace.rstrip("/")
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self.odom, self.diagnostics = [], []
-        self.node.create_subscription(Odometry, "/odom", lambda m: self.odom.append((time.monotonic(), m)), qos)
+        self.node.create_subscription(Odometry, f"{ns}/odom", lambda m: self.odom.append((time.monotonic(), m)), qos)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, qos)
         command_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-        self.surfaces = self.node.create_publisher(JointState, "/controls/surfaces", command_qos)
-        self.winch = self.node.create_publisher(JointState, "/controls/winch", command_qos)
-        self.reset = self.node.create_client(Trigger, "/kite_sim/reset")
+        self.surfaces = self.node.create_publisher(JointState, f"{ns}/controls/surfaces", command_qos)
+        self.winch = self.node.create_publisher(JointState, f"{ns}/controls/winch", command_qos)
+        self.reset = self.node.create_client(Trigger, f"{ns}/kite_sim/reset")
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+
+    def wait_for_odom(self, timeout=30.0):
+        """Until the first odom: start-up (numba may compile) and discovery."""
+        deadline = time.monotonic() + timeout
+        while not self.odom and time.monotonic() < deadline and self.process.poll() is None:
+            self.spin(0.2)
+        assert self.odom, "no odom from kite_sim: " + (self.process.stderr.read() if self.process.poll() else "")
 
     def spin(self, seconds, every=None):
         end = time.monotonic() + seconds
@@ -55,14 +71,22 @@ class Harness:
                 every()
             self.executor.spin_once(timeout_sec=0.02)
 
-    def command(self, aileron=0.0, surfaces_names=("aileron", "elevator", "rudder"), positions=None):
+    def command(self, aileron=0.0, surfaces_names=("aileron", "elevator", "rudder"), positions=None,
+                stamp=None, winch=True):
         msg = JointState(name=list(surfaces_names),
                          position=positions if positions is not None else [aileron, 0.0, 0.0])
+        if stamp is not None:
+            msg.header.stamp = stamp
         self.surfaces.publish(msg)
-        self.winch.publish(JointState(name=["winch"], velocity=[0.0], effort=[math.nan]))
+        if winch:
+            winch_msg = JointState(name=["winch"], velocity=[0.0], effort=[math.nan])
+            if stamp is not None:
+                winch_msg.header.stamp = stamp
+            self.winch.publish(winch_msg)
 
-    def diagnostic(self, key):
-        values = {kv.key: kv.value for kv in self.diagnostics[-1].status[0].values}
+    def diagnostic(self, key, node="/kite_sim"):
+        statuses = [s for d in self.diagnostics for s in d.status if s.name.startswith(node + ":")]
+        values = {kv.key: kv.value for kv in statuses[-1].values}
         return float(values[key]) if values[key] not in ("True", "False") else values[key] == "True"
 
     def close(self):
@@ -83,12 +107,9 @@ class Harness:
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
     bag = tmp_path_factory.mktemp("node") / "live"
-    h = Harness(bag)
+    h = Harness("environment.v_ref:=35.0", f"record:={bag}")
     try:
-        deadline = time.monotonic() + 30.0         # start-up (numba may compile) and discovery
-        while not h.odom and time.monotonic() < deadline and h.process.poll() is None:
-            h.spin(0.2)
-        assert h.odom, "no odom from kite_sim: " + (h.process.stderr.read() if h.process.poll() else "")
+        h.wait_for_odom()
         h.spin(1.0)
         yield h, bag
     finally:
@@ -171,3 +192,80 @@ def test_the_recorded_bag_holds_what_a_subscriber_saw(harness):
     common = set(seen) & set(recorded)
     assert len(common) > 100
     assert all(seen[k] == recorded[k] for k in common if list(seen).count(k) == 1)
+
+
+def _seconds(stamp):
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+    h = Harness("time_mode:=fast", "solver:=radau5ode", domain=DOMAIN + 60,
+                listener_parameters=[Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+    try:
+        h.wait_for_odom()
+        clock, ticks = [], []
+        h.node.create_subscription(Clock, "/clock", lambda m: clock.append(_seconds(m.clock)),
+                                   QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        h.node.create_timer(0.1, lambda: ticks.append(h.node.get_clock().now().nanoseconds * 1e-9))
+        wall = time.monotonic()
+        h.spin(6.0)
+        wall = time.monotonic() - wall
+        simulated = clock[-1] - clock[0]
+        assert simulated > 2.0 * wall          # faster than real time: the timer cannot be wall-driven
+        in_window = [t for t in ticks if clock[0] <= t <= clock[-1]]
+        assert len(in_window) == pytest.approx(simulated / 0.1, abs=3)
+        assert all(b - a == pytest.approx(0.1, abs=0.021) for a, b in zip(in_window, in_window[1:]))
+    finally:
+        h.close()
+
+
+def test_lockstep_advances_exactly_one_step_per_answer():
+    h = Harness("time_mode:=lockstep", "lockstep.timeout:=30.0", domain=DOMAIN + 60)
+    try:
+        h.wait_for_odom()
+        h.spin(1.0)
+        assert len(h.odom) == 1                      # nobody answered: it waits
+        times = [_seconds(h.odom[-1][1].header.stamp)]
+        for _ in range(10):
+            count = len(h.odom)
+            h.command(0.02, stamp=h.odom[-1][1].header.stamp, winch=False)
+            h.spin(0.3)
+            assert len(h.odom) == count              # the winch has not answered yet
+            h.command(0.02, stamp=h.odom[-1][1].header.stamp)
+            h.spin(0.3)
+            assert len(h.odom) == count + 1
+            times.append(_seconds(h.odom[-1][1].header.stamp))
+        assert all(b - a == pytest.approx(0.02, abs=1e-9) for a, b in zip(times, times[1:]))
+        h.command(0.02, stamp=h.odom[-2][1].header.stamp)   # an answer to an old step: no step
+        h.spin(0.5)
+        assert _seconds(h.odom[-1][1].header.stamp) == times[-1]
+    finally:
+        h.close()
+
+
+def test_two_kites_fly_side_by_side_in_two_namespaces():
+    domain = DOMAIN + 120
+    h = Harness("initial.azimuth_deg:=-20.0", namespace="/kite1", domain=domain)
+    second = launch("initial.azimuth_deg:=20.0", namespace="/kite2", domain=domain)
+    other = []
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    h.node.create_subscription(Odometry, "/kite2/odom", other.append, qos)
+    try:
+        h.wait_for_odom()
+        h.spin(3.0)
+        assert other, "no odom from /kite2"
+        # azimuth is measured from the wind (x) towards y: the two kites sit on opposite sides
+        assert h.odom[-1][1].pose.pose.position.y * other[-1].pose.pose.position.y < 0
+        assert h.diagnostic("sim_time", node="/kite1/kite_sim") > 1.0
+        assert h.diagnostic("sim_time", node="/kite2/kite_sim") > 1.0
+        services = dict(h.node.get_service_names_and_types())
+        assert {"/kite1/kite_sim/reset", "/kite2/kite_sim/reset"} <= set(services)
+    finally:
+        second.send_signal(signal.SIGINT)
+        try:
+            second.wait(timeout=20)
+        finally:
+            second.kill()
+            h.close()

@@ -62,7 +62,8 @@ def _convert(tp, value, metadata, path, name):
             raise ConfigError(path, name, f"must be a list (got {value!r})")
         if "length" in metadata and len(value) != metadata["length"]:
             raise ConfigError(path, name, f"must hold {metadata['length']} values (got {len(value)})")
-        return tuple(_convert(item, v, {}, path, f"{name}[{i}]") for i, v in enumerate(value))
+        per_item = {k: v for k, v in metadata.items() if k != "length"}   # bounds hold per item
+        return tuple(_convert(item, v, per_item, path, f"{name}[{i}]") for i, v in enumerate(value))
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(path, name, f"must be a number (got {value!r})")

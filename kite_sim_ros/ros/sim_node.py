@@ -1,6 +1,7 @@
 """kite_sim: the simulation node (DESIGN.md §2). It reads parameters, turns command messages
-into Simulator inputs, steps the model on a 50 Hz wall-clock schedule (realtime) or as fast as
-it can (fast, publishing /clock), and publishes the Observation's messages; nothing else."""
+into Simulator inputs, steps the model on a 50 Hz wall-clock schedule (realtime), as fast as it
+can (fast) or once per answer of the controllers (lockstep), publishing /clock in the last two, and
+publishes the Observation's messages; nothing else."""
 from __future__ import annotations
 
 import sys
@@ -26,15 +27,16 @@ from ..sim.simulator import Inputs, Simulator
 from ..sim.solvers import SolverSettings
 from .commands import CommandState, Failsafe
 from .convert import message_class, to_ros
+from .lockstep import Lockstep, LockstepSettings
 
-TIME_MODES = ("realtime", "fast")
+TIME_MODES = ("realtime", "fast", "lockstep")
 PARAMETERS = {   # name: default (ROS parameters are flat; dots group them in config/sim.yaml)
     "kite": "ap2", "rate_hz": 50.0, "time_mode": "realtime", "command_timeout": 0.25,
     "failsafe.surfaces": "neutral", "failsafe.winch": "stop", "record": "", "solver": "radau5dae",
     "environment.v_ref": 6.92, "environment.z_ref": 6.0, "environment.profile": "fitted",
     "tether.segments": 6, "tether.length": 150.0, "tether.diameter": 0.004, "free_flight": False,
     "initial.elevation_deg": 60.0, "initial.azimuth_deg": 0.0, "initial.pitch_deg": 0.0,
-    "initial.height": 200.0,
+    "initial.height": 200.0, "lockstep.wait_for": ["surfaces", "winch"], "lockstep.timeout": 1.0,
 }
 
 
@@ -60,6 +62,9 @@ class KiteSimNode(Node):
                                    **_group(p, "initial"))
             failsafe = build(Failsafe, _group(p, "failsafe"), where, "failsafe")
             solver = build(SolverSettings, {"name": p["solver"]}, where, "solver")
+            lockstep = build(LockstepSettings, _group(p, "lockstep"), where, "lockstep")
+            if not lockstep.wait_for:
+                raise ConfigError(where, "lockstep.wait_for", "must name at least one command topic")
         except ConfigError as e:
             self.get_logger().fatal(str(e))
             raise
@@ -76,7 +81,8 @@ class KiteSimNode(Node):
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         commands = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.pubs = {t: self.create_publisher(message_class(ty), t, reliable) for t, ty in TOPIC_TYPES.items()}
-        self.clock_pub = self.create_publisher(Clock, "/clock", reliable) if self.mode == "fast" else None
+        self.clock_pub = (self.create_publisher(Clock, "/clock", reliable)
+                          if self.mode != "realtime" else None)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
         self.create_subscription(JointState, "controls/surfaces", self._on_surfaces, commands)
         self.create_subscription(JointState, "controls/winch", self._on_winch, commands)
@@ -90,25 +96,36 @@ class KiteSimNode(Node):
         self.solver_failures = 0
         self.next_due = time.monotonic()
         self.wall_start, self.sim_start = time.monotonic(), 0.0
-        self.create_timer(0.0 if self.mode == "fast" else self.dt, self._on_timer)
+        self.lockstep = Lockstep(lockstep, time.monotonic()) if self.mode == "lockstep" else None
+        if self.lockstep is None:
+            self.create_timer(0.0 if self.mode == "fast" else self.dt, self._on_timer)
+        else:       # commands step the model; this timer only watches the timeout
+            self.create_timer(0.01, self._on_lockstep_timer)
         self.create_timer(1.0, self._publish_diagnostics)
         self._publish(self.sim.observation)
 
     # -- inputs --------------------------------------------------------------------------
     def _on_surfaces(self, msg):
-        self._warn_refused(self.commands.surfaces_message(msg, time.monotonic()), "controls/surfaces")
+        self._accepted(msg, "surfaces", self.commands.surfaces_message(msg, time.monotonic()))
 
     def _on_winch(self, msg):
-        self._warn_refused(self.commands.winch_message(msg, time.monotonic()), "controls/winch")
+        self._accepted(msg, "winch", self.commands.winch_message(msg, time.monotonic()))
 
-    def _warn_refused(self, reason, topic):
-        if reason is not None:
-            self.get_logger().warning(f"{topic} refused: {reason} (the last good command stays)",
-                                      throttle_duration_sec=1.0)
+    def _accepted(self, msg, topic, refusal):
+        if refusal is not None:
+            self.get_logger().warning(f"controls/{topic} refused: {refusal} (the last good command "
+                                      "stays)", throttle_duration_sec=1.0)
+        elif self.lockstep is not None:
+            stamp = msg.header.stamp
+            self.lockstep.heard(topic, stamp.sec * 1_000_000_000 + stamp.nanosec)
+            self._on_lockstep_timer()
 
     def _on_reset(self, request, response):
         self.sim.reset()
         self._publish(self.sim.observation)
+        if self.lockstep is not None:
+            # the stamps heard so far belong to the times before the reset
+            self.lockstep = Lockstep(self.lockstep.settings, time.monotonic())
         response.success, response.message = True, "reset to the initial state"
         return response
 
@@ -125,8 +142,16 @@ class KiteSimNode(Node):
             self.next_due += self.dt
             if now - self.next_due > 5 * self.dt:      # far behind: do not try to catch up
                 self.next_due = now + self.dt
-        if self.paused:
-            return
+        if not self.paused:
+            self._step(now)
+
+    def _on_lockstep_timer(self):
+        now = time.monotonic()
+        if not self.paused and self.lockstep.due(now):
+            self._step(now)
+            self.lockstep.stepped(_nanoseconds(self.sim.time), time.monotonic())
+
+    def _step(self, now):
         c = self.commands.current(now)
         inputs = Inputs(aileron=c["aileron"], elevator=c["elevator"], rudder=c["rudder"],
                         winch_speed=c["winch_speed"], winch_force=c["winch_force"])
@@ -145,7 +170,7 @@ class KiteSimNode(Node):
             self.pubs[topic].publish(to_ros(TOPIC_TYPES[topic], data))
         if self.clock_pub is not None:
             clock = Clock()
-            clock.clock.sec, clock.clock.nanosec = divmod(int(round(o.time * 1e9)), 1_000_000_000)
+            clock.clock.sec, clock.clock.nanosec = divmod(_nanoseconds(o.time), 1_000_000_000)
             self.clock_pub.publish(clock)
         if self.recorder is not None:
             self.recorder.write_observation(o)
@@ -155,7 +180,8 @@ class KiteSimNode(Node):
         lateness = np.array(self.lateness) * 1000.0 if self.lateness else np.zeros(1)
         wall = time.monotonic() - self.wall_start
         rtf = self.sim.time / wall if wall > 0 else 0.0
-        status = DiagnosticStatus(name=f"{self.get_name()}: step", hardware_id=self.sim.kite.name)
+        status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: step",
+                                  hardware_id=self.sim.kite.name)
         if self.mode == "realtime" and compute.mean() > 1000.0 * self.dt:
             status.level, status.message = DiagnosticStatus.ERROR, "cannot keep up with the rate"
         elif self.window_overruns:
@@ -175,6 +201,8 @@ class KiteSimNode(Node):
             "crashed": self.sim.crashed,
             "recording_dropped": self.recorder.dropped if self.recorder is not None else 0,
         }
+        if self.lockstep is not None:
+            values["lockstep_timeouts"] = self.lockstep.timeouts
         status.values = [KeyValue(key=k, value=f"{v:.4g}" if isinstance(v, float) else str(v))
                          for k, v in values.items()]
         array = DiagnosticArray(status=[status])
@@ -185,6 +213,10 @@ class KiteSimNode(Node):
     def close(self):
         if self.recorder is not None:
             self.recorder.close()
+
+
+def _nanoseconds(seconds: float) -> int:
+    return int(round(seconds * 1e9))
 
 
 def main(argv=None) -> int:

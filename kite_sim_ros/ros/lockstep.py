@@ -1,0 +1,50 @@
+"""Lockstep time (DESIGN.md §2): the node steps once each controller has answered the current
+step, i.e. sent a command stamped at or after the simulation time it last published, or when the
+controllers stay silent for `timeout` seconds of wall time (then the last command, or the
+failsafe, holds for that step).
+
+Plain Python on stamps in integer nanoseconds, so it is tested without DDS."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+COMMAND_TOPICS = ("surfaces", "winch")
+
+
+@dataclass(frozen=True)
+class LockstepSettings:
+    # the topics whose answer each step waits for: a controller that commands only the surfaces
+    # lists only them; with both, a winch set point applies in the same step as the surfaces'
+    wait_for: tuple[str, ...] = field(default=COMMAND_TOPICS, metadata={"choices": COMMAND_TOPICS})
+    timeout: float = field(default=1.0, metadata={"gt": 0.0})     # s of wall time
+
+
+class Lockstep:
+    def __init__(self, settings: LockstepSettings, now: float):
+        self.settings = settings
+        self.stamps = dict.fromkeys(settings.wait_for, -1)
+        self.step_time_ns = 0           # the simulation time last published
+        self.waiting_since = now        # wall time the wait for that step began
+        self.timeouts = 0
+
+    def heard(self, topic: str, stamp_ns: int) -> None:
+        """A command accepted on `topic` with this header stamp."""
+        if topic in self.stamps:
+            self.stamps[topic] = max(self.stamps[topic], stamp_ns)
+
+    def answered(self) -> bool:
+        """Every awaited topic has a command stamped at or after the current step."""
+        return all(stamp >= self.step_time_ns for stamp in self.stamps.values())
+
+    def due(self, now: float) -> bool:
+        """Step now: answered, or silent past the timeout (counted)."""
+        if self.answered():
+            return True
+        if now - self.waiting_since >= self.settings.timeout:
+            self.timeouts += 1
+            return True
+        return False
+
+    def stepped(self, time_ns: int, now: float) -> None:
+        """The node stepped to time_ns and published it; wait for the answers to that."""
+        self.step_time_ns, self.waiting_since = time_ns, now
