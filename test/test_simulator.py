@@ -298,3 +298,38 @@ def test_a_persistent_solver_failure_is_reported_not_raised():
     assert o.solver.failed and o.solver.retries == 2 and o.solver.message
     assert o.time == before.time
     np.testing.assert_array_equal(o.particle_positions, before.particle_positions)
+
+
+# --- actuators (issue 7): a lag, then a slew-rate limit --------------------------------------------
+
+def test_the_actuator_lag_is_exactly_first_order_below_the_rate_limit():
+    from kite_sim_ros.model.actuator import actuator_step
+    tau, command, d = 0.05, 0.01, 0.0          # small: the rate limit never binds
+    for k in range(1, 20):
+        d = actuator_step(d, command, DT, rate_limit=10.0, time_constant=tau)
+        assert d == pytest.approx(command * (1.0 - math.exp(-k * DT / tau)), rel=1e-12)
+
+
+def test_the_actuator_rate_limit_binds_on_a_large_step_and_the_command_is_reached():
+    from kite_sim_ros.model.actuator import actuator_step
+    rate, d, history = math.radians(200.0), 0.0, []
+    for _ in range(50):
+        d = actuator_step(d, 0.5, DT, rate_limit=rate, time_constant=0.05)
+        history.append(d)
+    steps = np.diff([0.0] + history)
+    assert steps.max() == pytest.approx(rate * DT)        # the limit binds at first
+    assert np.all(steps >= -1e-15) and history[-1] == pytest.approx(0.5, abs=1e-4)
+    assert actuator_step(0.1, 0.3, DT, rate, 0.0) == pytest.approx(0.1 + rate * DT)   # no lag
+
+
+def test_the_simulators_surfaces_never_move_faster_than_their_rate_limit():
+    sim = Simulator("ap2", environment=CASE_1)
+    rng = np.random.default_rng(7)
+    deflections = [sim.step(DT, Inputs(aileron=0.0)).deflections]
+    for _ in range(60):
+        a, e, r = rng.uniform(-0.6, 0.6, 3)            # beyond the limits too
+        deflections.append(sim.step(DT, Inputs(aileron=a, elevator=e, rudder=r)).deflections)
+    rates = np.abs(np.diff(deflections, axis=0)) / DT
+    assert np.all(rates <= sim.rate_limits * (1 + 1e-12))
+    assert rates.max() == pytest.approx(sim.rate_limits.max())     # and it does bind
+    assert np.all(np.abs(deflections) <= sim.limits * (1 + 1e-12))

@@ -26,7 +26,7 @@ wing:
   airfoil: NACA 4414      # stand-in for the unpublished FDD14 (4 % camber, ~14 % thickness)
   camber_pct: 4.0
   aspect_ratio: 9.91      # b^2/S, as the thesis used for Kirke's AR factors
-  control: {chord_pct: 8.2, max_deflection_deg: 30.0}     # ailerons
+  control: {chord_pct: 8.2, max_deflection_deg: 30.0, rate_limit_deg_s: 200.0, time_constant: 0.05}     # ailerons
   aero_table: ap2_wing.csv   # config/aero; scripts/generate_aero_tables.py
 
 ht:
@@ -40,7 +40,7 @@ ht:
   airfoil: NACA 0012
   camber_pct: 0.0
   aspect_ratio: 4.66
-  control: {chord_pct: 24.0, max_deflection_deg: 30.0}    # elevator
+  control: {chord_pct: 24.0, max_deflection_deg: 30.0, rate_limit_deg_s: 200.0, time_constant: 0.05}    # elevator
   aero_table: ap2_ht.csv   # config/aero; scripts/generate_aero_tables.py
 
 vt:
@@ -53,5 +53,5 @@ vt:
   airfoil: NACA 0012
   camber_pct: 0.0
   aspect_ratio: 1.91      # h^2/S of the single fin
-  control: {chord_pct: 34.0, max_deflection_deg: 30.0}    # rudder
+  control: {chord_pct: 34.0, max_deflection_deg: 30.0, rate_limit_deg_s: 200.0, time_constant: 0.05}    # rudder
   aero_table: ap2_vt.csv   # config/aero; scripts/generate_aero_tables.py

@@ -26,7 +26,7 @@ wing:
   airfoil: FX 61-163      # Wortmann; camber of AeroSandbox's coordinates
   camber_pct: 2.6
   aspect_ratio: 15.16     # b^2/S of the trapezoidal planform
-  control: {chord_pct: 7.7, max_deflection_deg: 32.0}     # ailerons
+  control: {chord_pct: 7.7, max_deflection_deg: 32.0, rate_limit_deg_s: 200.0, time_constant: 0.05}     # ailerons
   aero_table: sgs136_wing.csv   # config/aero; scripts/generate_aero_tables.py
 
 ht:
@@ -42,7 +42,7 @@ ht:
   airfoil: NACA 0012
   camber_pct: 0.0
   aspect_ratio: 4.89
-  control: {chord_pct: 34.0, max_deflection_deg: 20.0}    # elevator
+  control: {chord_pct: 34.0, max_deflection_deg: 20.0, rate_limit_deg_s: 200.0, time_constant: 0.05}    # elevator
   aero_table: sgs136_ht.csv   # config/aero; scripts/generate_aero_tables.py
 
 vt:
@@ -55,7 +55,7 @@ vt:
   airfoil: NACA 0012
   camber_pct: 0.0
   aspect_ratio: 1.95      # h^2/S of the single fin
-  control: {chord_pct: 45.0, max_deflection_deg: 30.0}    # rudder
+  control: {chord_pct: 45.0, max_deflection_deg: 30.0, rate_limit_deg_s: 200.0, time_constant: 0.05}    # rudder
   aero_table: sgs136_vt.csv   # config/aero; scripts/generate_aero_tables.py
 
 fuselage:                 # thesis Table 6.1

@@ -49,6 +49,11 @@ class ControlSurface:
     """A flap on a surface: aileron, elevator or rudder."""
     chord_pct: float = bounded("flap chord, % of the surface chord", gt=0.0, lt=100.0)
     max_deflection_deg: float = bounded("|deflection| limit", gt=0.0, le=90.0)
+    # the actuator (servo and linkage), which the thesis did not model (its §7.4.2 and §8 ask
+    # for smoothing): a first-order lag behind the command, then a slew-rate limit. The defaults
+    # are those of a loaded hobby servo (about 0.25 s per 60 deg unloaded), not measured values.
+    rate_limit_deg_s: float = bounded("slew-rate limit of the deflection", default=200.0, gt=0.0)
+    time_constant: float = bounded("first-order lag, s (0: none)", default=0.05, ge=0.0, le=5.0)
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from ..io.kite_files import load_kite
 from ..io.schema import ConfigError
 from ..io.winch_file import load_winch
 from ..model import observables as obs
+from ..model.actuator import actuator_step
 from ..model.atmosphere import Environment, air_density
 from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, IN_AILERON, IN_BRAKE,
                               IN_RUDDER, IN_V_SET, N_INPUTS, N_KITE,
@@ -83,9 +84,10 @@ class Simulator:
         self._inputs = np.zeros(N_INPUTS)
         self._yd = np.zeros(6 * self.n_particles + 2)
         self.wing_area = planform_area(self.kite.wing)
-        self.limits = np.radians([self.kite.wing.control.max_deflection_deg,
-                                  self.kite.ht.control.max_deflection_deg,
-                                  self.kite.vt.control.max_deflection_deg])
+        controls = [getattr(self.kite, s).control for s in ("wing", "ht", "vt")]
+        self.limits = np.radians([c.max_deflection_deg for c in controls])
+        self.rate_limits = np.radians([c.rate_limit_deg_s for c in controls])
+        self.time_constants = np.array([c.time_constant for c in controls])
         self.reset()
 
     # -- the model as the solver sees it ------------------------------------------------------
@@ -104,6 +106,7 @@ class Simulator:
         self._v_set = 0.0 if self.tether is None else float(self.initial.reel_out_speed)
         self._braking = self.tether is not None and brake_engaged(self._v_set, True, self.winch)
         self.force_pi.reset()
+        self._deflections = None          # the first step's command sets them: a trimmed start
         self._inputs[:] = 0.0
         self._inputs[IN_V_SET], self._inputs[IN_BRAKE] = self._v_set, float(self._braking)
         self.stepper = Stepper(self._rhs, self._residual, 0.0, self._y0, self.solver_settings,
@@ -125,13 +128,18 @@ class Simulator:
 
     def _apply(self, inputs: Inputs, dt: float) -> int:
         wanted = np.array([inputs.aileron, inputs.elevator, inputs.rudder])
-        applied = np.clip(wanted, -self.limits, self.limits)
-        self._inputs[IN_AILERON:IN_RUDDER + 1] = applied
+        commanded = np.clip(wanted, -self.limits, self.limits)
+        if self._deflections is None:
+            self._deflections = commanded
+        else:
+            self._deflections = actuator_step(self._deflections, commanded, dt, self.rate_limits,
+                                              self.time_constants)
+        self._inputs[IN_AILERON:IN_RUDDER + 1] = self._deflections
         if self.tether is not None:
             self._v_set = self._winch_set_speed(inputs, dt)
             self._braking = brake_engaged(self._v_set, self._braking, self.winch)
             self._inputs[IN_V_SET], self._inputs[IN_BRAKE] = self._v_set, float(self._braking)
-        return int(np.count_nonzero(applied != wanted))
+        return int(np.count_nonzero(commanded != wanted))
 
     def step(self, dt: float, inputs: Inputs = Inputs()) -> Observation:
         """Advance by dt with these commands (held over the step). After a crash the state is
