@@ -56,6 +56,9 @@ setup(
             "kite_replay = kite_sim_ros.ros.replay:main",
             "kite_sim = kite_sim_ros.ros.sim_node:main",
             "kite_pub = kite_sim_ros.ros.pub:main",
+            "kite_teleop = kite_sim_ros.ros.teleop_node:main",
+            "kite_joy = kite_sim_ros.ros.joy_node:main",
+            "kite_keyboard = kite_sim_ros.ros.keyboard_node:main",
         ],
     },
 )

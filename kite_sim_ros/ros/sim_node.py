@@ -9,7 +9,6 @@ import time
 from collections import deque
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -28,6 +27,7 @@ from ..sim.solvers import SolverSettings
 from .commands import CommandState, Failsafe
 from .convert import message_class, to_ros
 from .lockstep import Lockstep, LockstepSettings
+from .spin import spin_node
 
 TIME_MODES = ("realtime", "fast", "lockstep")
 PARAMETERS = {   # name: default (ROS parameters are flat; dots group them in config/sim.yaml)
@@ -220,25 +220,7 @@ def _nanoseconds(seconds: float) -> int:
 
 
 def main(argv=None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    try:
-        node = KiteSimNode()
-    except (ConfigError, FileNotFoundError) as e:
-        print(f"kite_sim: {e}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    except Exception:
-        if rclpy.ok():          # a real error; otherwise SIGTERM shut the context mid-publish
-            raise
-    finally:
-        node.close()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin_node("kite_sim", KiteSimNode, argv)
 
 
 if __name__ == "__main__":

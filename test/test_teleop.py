@@ -1,0 +1,169 @@
+"""kite_teleop (issue 7): Joy → deflections and winch set points: mapping, signs, deadzone, expo,
+clamps, the enable button, button edges, and neutral once when Joy messages stop."""
+import dataclasses
+import math
+import os
+import time
+
+import pytest
+
+from kite_sim_ros.control.teleop import Axes, Buttons, Teleop, TeleopSettings, WinchRange, shaped
+
+MAX = [math.radians(30.0), math.radians(30.0), math.radians(30.0)]
+EXTREME_3D = TeleopSettings(axis=Axes(0, 1, 2, 3), button=Buttons(reset=6, pause=7, winch_mode=1))
+CENTRED = [0.0, 0.0, 0.0, 0.0]
+
+
+def output(settings, axes, buttons=(0,) * 12):
+    teleop = Teleop(settings, MAX)
+    return teleop.calc_output(axes, list(buttons))
+
+
+def test_stick_left_rolls_left_forward_pitches_down_twist_left_yaws_left():
+    # joy axes: left and forward positive; MODEL.md §1: +aileron rolls left, +elevator nose down,
+    # +rudder nose left
+    out = output(EXTREME_3D, [1.0, 0.0, 0.0, 0.0])
+    assert out.surfaces == {"aileron": MAX[0], "elevator": 0.0, "rudder": 0.0}
+    assert output(EXTREME_3D, [0.0, 1.0, 0.0, 0.0]).surfaces["elevator"] == MAX[1]
+    assert output(EXTREME_3D, [0.0, -0.5, 0.0, 0.0]).surfaces["elevator"] == pytest.approx(-0.5 * MAX[1])
+    assert output(EXTREME_3D, [0.0, 0.0, -1.0, 0.0]).surfaces["rudder"] == -MAX[2]
+
+
+def test_a_negative_scale_flips_the_sign_and_beyond_full_stick_is_clamped():
+    flipped = dataclasses.replace(EXTREME_3D, scale=dataclasses.replace(EXTREME_3D.scale, aileron=-0.5))
+    assert output(flipped, [1.0, 0, 0, 0]).surfaces["aileron"] == pytest.approx(-0.5 * MAX[0])
+    assert output(EXTREME_3D, [1.7, -3.0, 0, 0]).surfaces == pytest.approx(
+        {"aileron": MAX[0], "elevator": -MAX[1], "rudder": 0.0})
+
+
+def test_deadzone_zeroes_the_centre_and_rescales_without_a_jump():
+    assert shaped(0.099, 0.1, 0.0) == 0.0
+    assert shaped(0.1 + 1e-9, 0.1, 0.0) == pytest.approx(0.0, abs=1e-8)
+    assert shaped(0.55, 0.1, 0.0) == pytest.approx(0.5)
+    assert shaped(-1.0, 0.1, 0.0) == -1.0
+
+
+def test_expo_softens_the_centre_and_keeps_the_ends():
+    assert shaped(0.5, 0.0, 0.3) == pytest.approx(0.7 * 0.5 + 0.3 * 0.125)
+    assert shaped(1.0, 0.0, 0.3) == 1.0 and shaped(-1.0, 0.0, 1.0) == -1.0
+    assert shaped(0.2, 0.0, 0.5) < 0.2
+
+
+def test_a_disabled_or_missing_axis_gives_neutral_and_nan_is_centred():
+    no_rudder = dataclasses.replace(EXTREME_3D, axis=Axes(0, 1, -1, 3))
+    assert output(no_rudder, [0.0, 0.0, 1.0, 0.0]).surfaces["rudder"] == 0.0
+    assert output(EXTREME_3D, [0.3]).surfaces == {"aileron": pytest.approx(0.3 * MAX[0]),
+                                                  "elevator": 0.0, "rudder": 0.0}
+    assert output(EXTREME_3D, [math.nan, 0, 0, 0]).surfaces["aileron"] == 0.0
+
+
+def test_the_winch_axis_sets_speed_then_force_after_the_mode_button():
+    teleop = Teleop(EXTREME_3D, MAX)
+    released, thumb = [0] * 12, [0, 1] + [0] * 10
+    out = teleop.calc_output([0, 0, 0, 0.5], released)
+    assert out.winch_speed == pytest.approx(2.0) and out.winch_force is None
+    out = teleop.calc_output([0, 0, 0, 0.5], thumb)           # pressed: force from this message
+    assert out.actions == ("winch_mode",) and out.winch_speed is None
+    assert out.winch_force == pytest.approx(600.0 + 0.75 * 1900.0)
+    teleop.update([0, 0, 0, 0.5], thumb)
+    held = teleop.calc_output([0, 0, 0, -1.0], thumb)          # held: no second switch
+    assert held.actions == () and held.winch_force == pytest.approx(600.0)
+    teleop.update([0, 0, 0, -1.0], thumb)
+    teleop.update([0, 0, 0, -1.0], released)
+    teleop.update([0, 0, 0, -1.0], thumb)                      # pressed again: back to speed
+    assert teleop.winch_mode == "speed"
+    assert teleop.calc_output([0, 0, 0, -1.0], released).winch_speed == pytest.approx(-4.0)
+
+
+def test_without_a_winch_axis_speed_mode_holds_the_configured_speed():
+    s = dataclasses.replace(EXTREME_3D, axis=Axes(0, 1, 2, -1), winch=WinchRange(speed=1.5))
+    assert output(s, [0, 0, 0, 1.0]).winch_speed == 1.5
+
+
+def test_reset_and_pause_act_on_the_press_not_while_held():
+    teleop = Teleop(EXTREME_3D, MAX)
+    base7 = [0] * 6 + [1] + [0] * 5
+    assert teleop.calc_output(CENTRED, base7).actions == ("reset",)
+    teleop.update(CENTRED, base7)
+    assert teleop.calc_output(CENTRED, base7).actions == ()
+
+
+def test_the_enable_button_gates_commands_and_its_release_sends_neutral_once():
+    s = dataclasses.replace(EXTREME_3D, require_enable_button=True, enable_button=0)
+    teleop = Teleop(s, MAX)
+    stick, trigger, released = [1.0, 1.0, 0, 0], [1] + [0] * 11, [0] * 12
+    assert teleop.calc_output(stick, released).surfaces is None         # never enabled: quiet
+    teleop.update(stick, trigger)
+    assert teleop.calc_output(stick, trigger).surfaces["aileron"] == MAX[0]
+    out = teleop.calc_output(stick, released)
+    assert out.surfaces == {"aileron": 0.0, "elevator": 0.0, "rudder": 0.0} and out.winch_speed == 0.0
+    teleop.update(stick, released)
+    assert teleop.calc_output(stick, released).surfaces is None         # then quiet
+
+
+# --- the node, on synthetic Joy messages ---------------------------------------------------------
+
+rclpy = pytest.importorskip("rclpy")
+
+
+@pytest.fixture
+def teleop_node():
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState, Joy
+    from kite_sim_ros.ros.teleop_node import KiteTeleopNode
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=200 + os.getpid() % 30)
+    overrides = [Parameter(n, value=v) for n, v in (
+        ("axis.winch", 3), ("expo", 0.3), ("deadzone", 0.1), ("joy_timeout", 0.3))]
+    node = KiteTeleopNode(context=context, parameter_overrides=overrides)
+    probe = rclpy.create_node("probe", context=context)
+    received = {"surfaces": [], "winch": []}
+    qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
+    for topic in received:
+        probe.create_subscription(JointState, f"controls/{topic}",
+                                  lambda m, t=topic: received[t].append((time.monotonic(), m)), qos)
+    joy = probe.create_publisher(Joy, "joy", 10)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+
+    def spin(seconds, axes=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if axes is not None:
+                joy.publish(Joy(axes=axes, buttons=[0] * 12))
+            executor.spin_once(timeout_sec=0.02)
+
+    deadline = time.monotonic() + 10.0
+    while joy.get_subscription_count() == 0 and time.monotonic() < deadline:
+        spin(0.1)
+    yield spin, received
+    executor.shutdown()
+    node.destroy_node()
+    probe.destroy_node()
+    rclpy.shutdown(context=context)
+
+
+def test_the_node_publishes_the_mapped_deflections_and_winch_speed(teleop_node):
+    spin, received = teleop_node
+    spin(1.0, axes=[0.55, -1.0, 0.05, 0.5])
+    surfaces, winch = received["surfaces"][-1][1], received["winch"][-1][1]
+    assert list(surfaces.name) == ["aileron", "elevator", "rudder"]
+    x = 0.5                                   # 0.55 through the deadzone 0.1
+    assert surfaces.position[0] == pytest.approx((0.7 * x + 0.3 * x**3) * MAX[0], rel=1e-6)
+    assert surfaces.position[1] == pytest.approx(-MAX[1]) and surfaces.position[2] == 0.0
+    expected_speed = 4.0 * (0.5 - 0.1) / 0.9                  # no expo on the winch
+    assert winch.velocity[0] == pytest.approx(expected_speed, rel=1e-6) and math.isnan(winch.effort[0])
+
+
+def test_the_node_sends_neutral_once_when_joy_stops_then_stays_quiet(teleop_node):
+    spin, received = teleop_node
+    spin(0.5, axes=[1.0, 0.0, 0.0, 0.0])
+    assert received["surfaces"][-1][1].position[0] == pytest.approx(MAX[0])
+    stopped = time.monotonic()
+    spin(1.5)
+    after = [m for t, m in received["surfaces"] if t > stopped + 0.05]
+    assert len(after) == 1 and list(after[0].position) == [0.0, 0.0, 0.0]
+    assert received["winch"][-1][1].velocity[0] == 0.0
