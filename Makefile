@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: venv demo test bench lock clean
+.PHONY: venv demo test bench fly lock clean
 
 venv: $(STAMP)
 
@@ -35,6 +35,11 @@ test: venv
 
 bench: venv
 	$(BIN)/python scripts/benchmark.py
+
+# Fly the AP2 yourself: kite_sim in realtime and the keyboard teleop in this terminal (and a
+# joystick when one is plugged in). FLY_ARGS="-p environment.v_ref:=8.9" for kite_sim parameters.
+fly: venv
+	BIN=$(BIN) scripts/fly.sh
 
 # Re-resolve the pins from requirements/top-level.in in a throw-away venv.
 lock:
