@@ -8,7 +8,7 @@ import yaml
 
 from ..model.kite import KiteDefinition
 from ..paths import config_dir, resolve
-from .schema import ConfigError, build
+from .schema import ConfigError, build, nest_dotted
 
 # The thesis' text format: one value a line, in this order, '#' starts a comment (Appendix A).
 _SURFACE_GEOMETRY = ("span", "taper", "root_chord", "dihedral_deg", "le_sweep_deg")
@@ -71,17 +71,6 @@ def _resolve_aero_tables(kite: KiteDefinition, path: Path) -> KiteDefinition:
     return dataclasses.replace(kite, **surfaces)
 
 
-def _nest(flat: dict) -> dict:
-    tree: dict = {}
-    for dotted, value in flat.items():
-        node = tree
-        *parents, leaf = dotted.split(".")
-        for key in parents:
-            node = node.setdefault(key, {})
-        node[leaf] = value
-    return tree
-
-
 def read_thesis_text(path) -> KiteDefinition:
     """A kite definition from the thesis' text input file; airfoil and camber stay unspecified
     and the aspect ratios come from the geometry, as that format has no fields for them."""
@@ -105,7 +94,7 @@ def read_thesis_text(path) -> KiteDefinition:
     missing = next(fields, None)
     if missing is not None:
         raise ConfigError(path, missing, "missing (the file ends before it)")
-    data = {"name": path.stem, "description": f"thesis text format ({path.name})", **_nest(values)}
+    data = {"name": path.stem, "description": f"thesis text format ({path.name})", **nest_dotted(values)}
     try:
         return build(KiteDefinition, data, path)
     except ConfigError as e:

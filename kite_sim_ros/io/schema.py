@@ -83,6 +83,18 @@ def _convert(tp, value, metadata, path, name):
     return value
 
 
+def nest_dotted(flat: dict) -> dict:
+    """{"a.b": 1, "a.c": 2} → {"a": {"b": 1, "c": 2}}: dotted names into nested mappings."""
+    tree: dict = {}
+    for dotted, value in flat.items():
+        node = tree
+        *parents, leaf = dotted.split(".")
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[leaf] = value
+    return tree
+
+
 def build(cls, data, path: str | Path, prefix: str = ""):
     """An instance of dataclass `cls` from a mapping; raises ConfigError on the first bad field."""
     if not isinstance(data, dict):

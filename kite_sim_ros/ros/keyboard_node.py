@@ -19,8 +19,8 @@ from std_msgs.msg import Float64
 from ..control.keyboard_pilot import STICKS, KeyboardPilot, KeyboardSettings
 from ..control.teleop import TeleopOutput
 from ..io.kite_files import load_kite
-from ..io.schema import ConfigError
 from .params import declare_settings
+from .spin import init_and_make
 from .teleop_node import CommandPublisher, SimServices
 
 KEYS = {curses.KEY_UP: "up", curses.KEY_DOWN: "down", curses.KEY_LEFT: "left",
@@ -126,12 +126,8 @@ def run(screen, node: KiteKeyboardNode) -> None:
 
 
 def main(argv=None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    try:
-        node = KiteKeyboardNode()
-    except (ConfigError, FileNotFoundError) as e:
-        print(f"kite_keyboard: {e}", file=sys.stderr)
-        rclpy.try_shutdown()
+    node = init_and_make("kite_keyboard", KiteKeyboardNode, argv)
+    if node is None:
         return 2
     if not sys.stdin.isatty():
         print("kite_keyboard: needs a terminal (stdin is not one)", file=sys.stderr)

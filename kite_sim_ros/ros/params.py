@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 import typing
 
-from ..io.schema import build
+from ..io.schema import build, nest_dotted
 
 
 def _defaults(cls, prefix=""):
@@ -20,17 +20,6 @@ def _defaults(cls, prefix=""):
             yield name, list(default) if isinstance(default, tuple) else default
 
 
-def _nest(flat: dict) -> dict:
-    nested: dict = {}
-    for name, value in flat.items():
-        *groups, leaf = name.split(".")
-        target = nested
-        for g in groups:
-            target = target.setdefault(g, {})
-        target[leaf] = value
-    return nested
-
-
 def declare_settings(node, cls):
     """Declare cls's fields as parameters of node and build cls from their values
     (raises io.schema.ConfigError naming '<node> parameters' and the field)."""
@@ -38,4 +27,4 @@ def declare_settings(node, cls):
     for name, default in _defaults(cls):
         node.declare_parameter(name, default)
         values[name] = node.get_parameter(name).value
-    return build(cls, _nest(values), f"{node.get_name()} parameters")
+    return build(cls, nest_dotted(values), f"{node.get_name()} parameters")

@@ -9,13 +9,20 @@ import rclpy
 from ..io.schema import ConfigError
 
 
-def spin_node(prog: str, make_node, argv=None) -> int:
+def init_and_make(prog: str, make_node, argv=None):
+    """rclpy.init and the node; None (reported, shut down) when its configuration is wrong."""
     rclpy.init(args=argv if argv is not None else sys.argv)
     try:
-        node = make_node()
+        return make_node()
     except (ConfigError, FileNotFoundError) as e:
         print(f"{prog}: {e}", file=sys.stderr)
         rclpy.try_shutdown()
+        return None
+
+
+def spin_node(prog: str, make_node, argv=None) -> int:
+    node = init_and_make(prog, make_node, argv)
+    if node is None:
         return 2
     try:
         rclpy.spin(node)
