@@ -1,0 +1,148 @@
+"""The winch controller of thesis Appendix G ("WinchController3", Fechner 2016; MODEL.md §5b):
+the reel-out speed set point from a speed controller on the square-root law v = k·sqrt(F), a
+lower force controller (F ≥ f_low) and an upper one (F ≤ f_high), cross-faded by a mixer.
+
+Call calc_output(force, v_act, …) for this step's v_set (pure) and update(…) with the same
+arguments to commit it, once per control step dt; or step(…) for both.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+from .mixer import Mixer
+from .tracking_pid import PIDGains, saturate
+from .winch_channels import (ChannelState, LowerForceController, SpeedController,
+                             UpperForceController)
+
+# The force controllers let go only once the reel-out speed is back within 5 % of what the
+# square-root law gives at their limit (Appendix G's v_sw), a hysteresis against chatter.
+UPPER_SWITCH_FACTOR = 0.95
+LOWER_SWITCH_FACTOR = 1.05
+
+
+@dataclass(frozen=True)
+class WinchControlParameters:
+    """Limits, law and gains of the winch controller (config/winch_control.yaml)."""
+    dt: float = field(default=0.02, metadata={"gt": 0.0})                  # s, control step
+    t_blend: float = field(default=3.0, metadata={"gt": 0.0})              # s, mixer fade
+    t_startup: float = field(default=0.25, metadata={"ge": 0.0})           # s, no f_low control
+    speed_law_gain: float = field(default=0.06, metadata={"gt": 0.0})      # k, m/s per sqrt(N)
+    f_low: float = field(default=600.0, metadata={"ge": 0.0})              # N
+    f_high: float = field(default=2500.0, metadata={"gt": 0.0})            # N
+    v_ro_max: float = field(default=8.0, metadata={"gt": 0.0})             # m/s, reel-out
+    v_ri_max: float = field(default=5.0, metadata={"gt": 0.0})             # m/s, reel-in
+    max_acceleration: float = field(default=4.0, metadata={"gt": 0.0})     # m/s², v_set rate
+    max_speed_error: float = field(default=1.0, metadata={"gt": 0.0})      # m/s, clipped
+    speed: PIDGains = PIDGains(p=0.125, i=4.0, k_b=4.0, k_t=5.0)
+    lower_force: PIDGains = PIDGains(p=1.44e-4, i=7.5e-3, k_b=1.0, k_t=8.0)
+    upper_force: PIDGains = PIDGains(p=2.31e-3, i=1.0e-3, d=0.0, n=15.0, k_b=1.0, k_t=10.0)
+
+
+class WinchMode(IntEnum):
+    """Which channel is selected (the numbering of WinchControllers.jl)."""
+    LOWER_FORCE = 0
+    SPEED = 1
+    UPPER_FORCE = 2
+
+
+# mixer channel of each mode: the speed controller is channel 0, the one left over
+_CHANNEL = {WinchMode.SPEED: 0, WinchMode.LOWER_FORCE: 1, WinchMode.UPPER_FORCE: 2}
+
+
+@dataclass(frozen=True)
+class _Step:
+    """One control step's output and every block's next state."""
+    v_set: float
+    mode: WinchMode
+    speed: ChannelState
+    lower: ChannelState
+    upper: ChannelState
+    mix: tuple[float, ...]
+    speed_input_mix: tuple[float, ...]
+
+
+class WinchController:
+    """v_set from the measured tether force and reel-out speed, or from a speed set point."""
+
+    def __init__(self, params: WinchControlParameters = WinchControlParameters(),
+                 dt: float | None = None):
+        self.params = p = params
+        self.dt = p.dt if dt is None else dt
+        limits = (p.v_ri_max, p.v_ro_max, p.max_acceleration, self.dt)
+        self.speed = SpeedController(p.speed, p.max_speed_error, *limits)
+        self.lower = LowerForceController(p.lower_force, *limits)
+        self.upper = UpperForceController(p.upper_force, *limits)
+        self.mixer = Mixer(3, p.t_blend, self.dt)
+        # the speed controller's input fades from the law to a given speed set point and back
+        self.speed_input_mixer = Mixer(2, p.t_blend, self.dt)
+        self.reset()
+
+    def reset(self, v_set: float = 0.0) -> None:
+        """Back to the start in speed control, continuing from the set point v_set."""
+        self.time, self.v_set, self.mode = 0.0, float(v_set), WinchMode.SPEED
+        for block in (self.speed, self.lower, self.upper):
+            block.reset(self.v_set)
+        self.mixer.reset()
+        self.speed_input_mixer.reset()
+
+    def speed_law(self, force: float) -> float:
+        """The reel-out speed the speed controller aims at: v = k·sqrt(F) (no reel-in)."""
+        return self.params.speed_law_gain * math.sqrt(max(force, 0.0))
+
+    def weights(self) -> tuple[float, float, float]:
+        """The mixer's weights of the speed, lower-force and upper-force channels."""
+        return self.mixer.weights()
+
+    def calc_output(self, force: float, v_act: float, f_low: float | None = None,
+                    f_high: float | None = None, v_set_pc: float | None = None) -> float:
+        """This step's reel-out speed set point (m/s), without changing the state. f_low and
+        f_high override the configured limits (e.g. a reel-in force); a speed set point
+        v_set_pc switches the force controllers off and is tracked instead of the law."""
+        return self._advance(force, v_act, f_low, f_high, v_set_pc).v_set
+
+    def update(self, force: float, v_act: float, f_low: float | None = None,
+               f_high: float | None = None, v_set_pc: float | None = None) -> None:
+        """Commit this control step (same arguments as calc_output)."""
+        s = self._advance(force, v_act, f_low, f_high, v_set_pc)
+        self.speed.state, self.lower.state, self.upper.state = s.speed, s.lower, s.upper
+        self.mixer.extra_weights, self.speed_input_mixer.extra_weights = s.mix, s.speed_input_mix
+        self.v_set, self.mode = s.v_set, s.mode
+        self.time += self.dt
+
+    def step(self, force: float, v_act: float, f_low: float | None = None,
+             f_high: float | None = None, v_set_pc: float | None = None) -> float:
+        """calc_output and update in one call; returns v_set."""
+        self.update(force, v_act, f_low, f_high, v_set_pc)
+        return self.v_set
+
+    def _advance(self, force, v_act, f_low, f_high, v_set_pc) -> _Step:
+        p = self.params
+        f_low = p.f_low if f_low is None else f_low
+        f_high = p.f_high if f_high is None else f_high
+        law = self.speed_law(force)
+        manual = v_set_pc is not None
+        v_set_in = self.speed_input_mixer.calc_output(law, v_set_pc if manual else law)
+        tracking = self.v_set
+        # the tether may still be slack at the start: no reeling in for f_low then
+        lower_enabled = not manual and self.time > p.t_startup
+        v_lower, lower = self.lower.advance(force, v_act, f_low,
+                                             LOWER_SWITCH_FACTOR * self.speed_law(f_low),
+                                             tracking, lower_enabled)
+        v_upper, upper = self.upper.advance(force, v_act, f_high,
+                                             UPPER_SWITCH_FACTOR * self.speed_law(f_high),
+                                             tracking, not manual)
+        mode = (WinchMode.UPPER_FORCE if upper.active else
+                WinchMode.LOWER_FORCE if lower.active else WinchMode.SPEED)
+        v_speed, speed = self.speed.advance(v_set_in, v_act, tracking, mode == WinchMode.SPEED)
+        # each channel is rate limited, but a fade between two of them adds the weights' rate
+        # times their difference: limit the mix too, so the set point is one the winch follows
+        # and the channels track what it is really given
+        max_step = p.max_acceleration * self.dt
+        v_set = saturate(self.mixer.calc_output(v_speed, v_lower, v_upper),
+                         self.v_set - max_step, self.v_set + max_step)
+        return _Step(v_set=v_set, mode=mode,
+                     speed=speed, lower=lower, upper=upper,
+                     mix=self.mixer.next_weights(_CHANNEL[mode]),
+                     speed_input_mix=self.speed_input_mixer.next_weights(int(manual)))
