@@ -26,6 +26,7 @@ CASE_1 = Environment(v_ref=35.0, z_ref=6.0)
 GAINS = [("thesis", 2.31e-3, 1.0e-3),
          ("WinchControllers.jl P", 2.304e-4, 1.0e-3),
          ("WinchControllers.jl P and I", 2.304e-4, 1.2e-2),
+         ("3 x thesis P", 6.93e-3, 1.0e-3),
          ("10 x thesis P", 2.31e-2, 1.0e-3),
          ("30 x thesis P", 6.93e-2, 1.0e-3)]
 

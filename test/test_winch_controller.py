@@ -236,16 +236,23 @@ def test_the_derivative_filter_is_a_lagged_derivative():
 
 # --- closed loop on the Simulator --------------------------------------------------------------
 
-def test_on_the_simulator_the_upper_force_controller_holds_its_limit():
-    # thesis case 1: the unsteered AP2 would pull 0.8-6 kN on a braked winch
-    sim, wc = Simulator("ap2", environment=Environment(v_ref=35.0, z_ref=6.0)), WinchController()
-    o, forces, modes = sim.observation, [], []
-    for _ in range(int(30.0 / DT)):
-        v_set = wc.step(o.tether_force_ground, o.reel_out_speed, f_high=1500.0)
+def fly_on_the_simulator(environment, seconds, **command):
+    """The AP2 on 150 m of tether, unsteered, the WinchController choosing v_set at 50 Hz."""
+    sim, wc = Simulator("ap2", environment=environment), WinchController()
+    o, rows = sim.observation, []
+    for _ in range(int(round(seconds / DT))):
+        v_set = wc.step(o.tether_force_ground, o.reel_out_speed, **command)
         o = sim.step(DT, Inputs(winch_speed=v_set))
-        forces.append(o.tether_force_ground)
-        modes.append(wc.mode)
-    late = np.array(forces[-500:])
-    assert all(m == WinchMode.UPPER_FORCE for m in modes[-500:])
-    assert late.mean() == pytest.approx(1500.0, rel=0.10)
-    assert np.ptp(late) < 200.0                              # held steadily, not oscillating
+        rows.append((o.time, o.tether_force_ground, o.reel_out_speed, int(wc.mode)))
+    return np.array(rows)
+
+
+def test_on_the_simulator_the_upper_force_controller_holds_its_limit():
+    # thesis case 1: the unsteered AP2 would pull 0.8-6 kN on a braked winch, and ~1960 N on
+    # the square-root law; an upper limit of 1800 N is then held by reeling out at ~5 m/s
+    run = fly_on_the_simulator(Environment(v_ref=35.0, z_ref=6.0), 30.0, f_high=1800.0)
+    late = run[-500:]
+    assert np.all(late[:, 3] == WinchMode.UPPER_FORCE)
+    assert late[:, 1].mean() == pytest.approx(1800.0, rel=0.05)
+    assert late[:, 1].std() < 0.02 * 1800.0                  # held steadily, not oscillating
+    assert late[:, 2].mean() > 0.06 * math.sqrt(1800.0)      # faster than the law alone
