@@ -10,7 +10,8 @@ import numpy as np
 from scipy.optimize import root
 from scipy.spatial.transform import Rotation
 
-from ..model.dynamics import N_KITE, ModelArrays, make_workspace, particle_forces, state_size
+from ..model.dynamics import (N_KITE, ModelArrays, make_workspace, particle_forces, state_size,
+                              wind_velocity)
 from ..model.observables import WORLD_FROM_NED
 
 
@@ -18,7 +19,11 @@ from ..model.observables import WORLD_FROM_NED
 class InitialState:
     """Where the run starts. Angles in degrees; yaw 0 = nose upwind, pitch > 0 nose up,
     roll > 0 right wing down. Tethered: elevation, azimuth (> 0 to the left, y_W), tether length
-    and a pretension (None: the kite's weight). Free flight: height and a world velocity."""
+    and a pretension (None: the kite's weight); the kite at rest, or flying: along `course_deg`
+    on the wind-window sphere (0 up, 90 towards +azimuth) at `speed` over the ground, belly to
+    the ground station and wings level on the sphere, at `angle_of_attack_deg` to the air; or
+    any kite state (`position`, `velocity`, `attitude_wxyz`, `body_rates`) with a straight tether
+    to it, e.g. one taken from a recorded flight. Free flight: height and a world velocity."""
     elevation_deg: float = field(default=60.0, metadata={"ge": 0.0, "le": 90.0})
     azimuth_deg: float = field(default=0.0, metadata={"ge": -90.0, "le": 90.0})
     tether_length: float = field(default=150.0, metadata={"gt": 0.0})
@@ -29,15 +34,45 @@ class InitialState:
     roll_deg: float = field(default=0.0, metadata={"ge": -180.0, "le": 180.0})
     height: float = field(default=200.0, metadata={"gt": 0.0})
     velocity: tuple = (0.0, 0.0, 0.0)
-    position: tuple | None = None       # free flight: m0 in the world (default: above the origin)
+    position: tuple | None = None       # m0 in the world (default: above the origin, or on the
+                                        # tether's sphere at elevation and azimuth)
+    attitude_wxyz: tuple | None = None  # world-from-body quaternion; overrides roll, pitch, yaw
+    body_rates: tuple = (0.0, 0.0, 0.0)  # p, q, r (rad/s, FRD)
+    course_deg: float | None = None     # tethered and flying (see above)
+    speed: float = field(default=0.0, metadata={"ge": 0.0})
+    angle_of_attack_deg: float = field(default=5.0, metadata={"ge": -30.0, "le": 30.0})
 
 
 def kite_attitude(initial: InitialState) -> np.ndarray:
     """World-from-body rotation (columns e_x, e_y, e_z of FRD in the wind frame)."""
+    if initial.attitude_wxyz is not None:
+        w, x, y, z = initial.attitude_wxyz
+        return Rotation.from_quat([x, y, z, w]).as_matrix()
     ned = Rotation.from_euler("ZYX", [math.radians(180.0 + initial.yaw_deg),
                                       math.radians(initial.pitch_deg),
                                       math.radians(initial.roll_deg)]).as_matrix()
     return WORLD_FROM_NED @ ned
+
+
+def sphere_axes(elevation: float, azimuth: float):
+    """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a
+    point of the wind-window sphere (the axes of observables.course_angle)."""
+    ce, se, ca, sa = math.cos(elevation), math.sin(elevation), math.cos(azimuth), math.sin(azimuth)
+    return (np.array([ce * ca, ce * sa, se]), np.array([-se * ca, -se * sa, ce]),
+            np.array([-sa, ca, 0.0]))
+
+
+def crosswind_attitude(velocity, wind, e_r, angle_of_attack: float) -> np.ndarray:
+    """World-from-body rotation of a kite flying at `velocity` in `wind` with its belly to the
+    ground station (body z towards -e_r), wings level on the sphere, nose up by the angle of
+    attack from the air-relative velocity."""
+    air = np.asarray(velocity, float) - np.asarray(wind, float)
+    x_air = air / np.linalg.norm(air)
+    z_air = -e_r - (-e_r @ x_air) * x_air
+    z_air /= np.linalg.norm(z_air)
+    ca, sa = math.cos(angle_of_attack), math.sin(angle_of_attack)
+    e_x, e_z = ca * x_air - sa * z_air, sa * x_air + ca * z_air
+    return np.column_stack([e_x, np.cross(e_z, e_x), e_z])
 
 
 def pack_state(tether_positions, kite_positions, tether_velocities, kite_velocities,
@@ -58,18 +93,31 @@ def initial_state(m: ModelArrays, body_positions: np.ndarray, initial: InitialSt
         kite = cg + body_positions @ attitude.T
         v = np.tile(np.asarray(initial.velocity, float), (N_KITE, 1))
         return pack_state(np.zeros((0, 3)), kite, np.zeros((0, 3)), v, initial.tether_length, 0.0)
-    el, az = math.radians(initial.elevation_deg), math.radians(initial.azimuth_deg)
-    direction = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
     pretension = (initial.pretension if initial.pretension is not None
                   else float(np.sum(m.kite_masses)) * m.gravity)
     # n segments each stretched by T/k_s = T l_s / c: the whole tether by T l_t / c
-    distance = initial.tether_length * (1.0 + pretension / m.tether_unit_stiffness)
-    cg = distance * direction
-    kite = cg + body_positions @ attitude.T
+    stretch = 1.0 + pretension / m.tether_unit_stiffness
+    tether_length = initial.tether_length
+    velocity = np.asarray(initial.velocity, float)
+    if initial.position is not None:               # any kite state: the tether reaches it
+        cg = np.asarray(initial.position, float)
+        tether_length = float(np.linalg.norm(cg)) / stretch
+    else:
+        el, az = math.radians(initial.elevation_deg), math.radians(initial.azimuth_deg)
+        e_r, e_up, e_az = sphere_axes(el, az)
+        cg = initial.tether_length * stretch * e_r
+        if initial.course_deg is not None:
+            course = math.radians(initial.course_deg)
+            velocity = initial.speed * (math.cos(course) * e_up + math.sin(course) * e_az)
+            wind = np.array([wind_velocity(cg[2], m), 0.0, 0.0])
+            attitude = crosswind_attitude(velocity, wind, e_r, math.radians(initial.angle_of_attack_deg))
+    offsets = body_positions @ attitude.T
+    kite = cg + offsets
+    omega = attitude @ np.asarray(initial.body_rates, float)
+    kite_velocities = velocity + np.cross(omega, offsets)
     fractions = np.arange(1, n)[:, None] / n
     straight = fractions * cg
-    zeros = np.zeros((n - 1, 3))
-    y = pack_state(straight, kite, zeros, np.zeros((N_KITE, 3)), initial.tether_length, 0.0)
+    y = pack_state(straight, kite, np.zeros((n - 1, 3)), np.zeros((N_KITE, 3)), tether_length, 0.0)
     w = make_workspace(n)
     inputs = np.zeros(5)
 
@@ -87,6 +135,9 @@ def initial_state(m: ModelArrays, body_positions: np.ndarray, initial: InitialSt
     else:
         raise RuntimeError(f"static tether solve failed: {solution.message}")
     y[:3 * (n - 1)] = solution.x
+    # moving: the tether turns with the kite about the ground station, as a straight line would
+    n_p = n - 1 + N_KITE
+    y[3 * n_p:6 * n_p] = np.vstack([fractions * velocity, kite_velocities]).ravel()
     y[-1] = initial.reel_out_speed
     assert y.shape[0] == state_size(n)
     return y

@@ -1,10 +1,13 @@
 """Scenario files (YAML, README): which kite, wind, tether, start, commands and recording."""
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from ..control.autopilot import AutopilotSettings
 from ..control.schedule import ControlRow
+from ..io.autopilot_file import load_autopilot
 from ..io.kite_files import read_yaml
 from ..io.messages import TOPIC_TYPES
 from ..io.schema import ConfigError, build
@@ -33,9 +36,12 @@ class TetherSpec:
 
 @dataclass(frozen=True)
 class InitialSpec:
-    """Tethered: elevation, azimuth, pitch. Free flight: position and velocity in `map`, attitude
-    (roll, pitch, yaw in degrees, relative to level and facing upwind), or `trim_airspeed` for a
-    steady glide (the trim elevator then is the default elevator)."""
+    """Tethered: elevation, azimuth, pitch, the kite at rest; or flying along `course_deg` on the
+    wind-window sphere (0 up, 90 towards +azimuth) at `speed` and `angle_of_attack_deg`; or any
+    kite state: position, velocity, attitude (or quaternion `attitude_wxyz`), body rates, with
+    a straight tether to it. Free flight: position and velocity in `map`, attitude (roll, pitch,
+    yaw in degrees, relative to level and facing upwind), or `trim_airspeed` for a steady glide
+    (the trim elevator then is the default elevator)."""
     elevation_deg: float = field(default=60.0, metadata={"ge": 0.0, "le": 90.0})
     azimuth_deg: float = field(default=0.0, metadata={"ge": -90.0, "le": 90.0})
     pitch_deg: float = field(default=0.0, metadata={"ge": -90.0, "le": 90.0})
@@ -45,6 +51,11 @@ class InitialSpec:
     velocity: tuple = field(default=(0.0, 0.0, 0.0), metadata={"length": 3})
     attitude_deg: tuple | None = field(default=None, metadata={"length": 3})
     trim_airspeed: float | None = field(default=None, metadata={"gt": 0.0})
+    attitude_wxyz: tuple | None = field(default=None, metadata={"length": 4})
+    body_rates: tuple = field(default=(0.0, 0.0, 0.0), metadata={"length": 3})
+    course_deg: float | None = None
+    speed: float = field(default=0.0, metadata={"ge": 0.0})
+    angle_of_attack_deg: float = field(default=5.0, metadata={"ge": -30.0, "le": 30.0})
 
 
 @dataclass(frozen=True)
@@ -59,6 +70,9 @@ class Scenario:
     controls: tuple[ControlRow, ...] = ()
     record: str | tuple[str, ...] = "all"
     solver: SolverSettings = SolverSettings()
+    # `autopilot: NAME` or `autopilot: {file: NAME, <keys to override>}`: flown by the autopilot
+    # (config/autopilot.yaml) instead of `controls`; resolved by load_scenario
+    autopilot: AutopilotSettings | None = None
 
     def initial_state(self) -> InitialState:
         """The simulator's InitialState (trimmed glides are resolved by the runner)."""
@@ -69,13 +83,30 @@ class Scenario:
         return InitialState(elevation_deg=i.elevation_deg, azimuth_deg=i.azimuth_deg,
                             tether_length=length, reel_out_speed=i.reel_out_speed,
                             pretension=i.pretension, pitch_deg=pitch, yaw_deg=yaw, roll_deg=roll,
-                            height=height, velocity=i.velocity, position=i.position)
+                            height=height, velocity=i.velocity, position=i.position,
+                            attitude_wxyz=i.attitude_wxyz, body_rates=i.body_rates,
+                            course_deg=i.course_deg, speed=i.speed,
+                            angle_of_attack_deg=i.angle_of_attack_deg)
 
 
 def load_scenario(name_or_path) -> Scenario:
     """A scenario by name under config/scenarios/ or by path; every key is checked."""
     path = resolve(name_or_path, "scenarios", suffixes=(".yaml",))
-    scenario = build(Scenario, read_yaml(path), path)
+    data = read_yaml(path)
+    autopilot = data.pop("autopilot", None) if isinstance(data, dict) else None
+    scenario = build(Scenario, data, path)
+    if autopilot is not None:
+        if scenario.controls:
+            raise ConfigError(path, "autopilot", "give controls or an autopilot, not both")
+        if scenario.tether is None:
+            raise ConfigError(path, "autopilot", "the autopilot flies a tethered kite")
+        overrides = {"file": autopilot} if isinstance(autopilot, str) else autopilot
+        if not isinstance(overrides, dict):
+            raise ConfigError(path, "autopilot", "must name a file or be a mapping")
+        overrides = dict(overrides)
+        name = overrides.pop("file", "autopilot")
+        scenario = dataclasses.replace(
+            scenario, autopilot=load_autopilot(name, overrides, overrides_path=path))
     times = [row.t for row in scenario.controls]
     if times != sorted(times):
         raise ConfigError(path, "controls", "rows must be in time order")

@@ -1,0 +1,38 @@
+# The autopilot (kite_sim_ros/control/autopilot.py): figures of eight in the power zone while
+# reeling out, and, with `cycle.enabled`, the pumping cycle POWER -> TRANSITION -> REEL_IN ->
+# POWER. Angles in degrees, forces in N, speeds in m/s. Scenarios override single keys under
+# their `autopilot:` key; kite_autopilot reads this file (or another: -p config:=PATH).
+winch_control: winch_control     # config/winch_control.yaml: the winch controller of MODEL.md §5b
+start: power                     # power | park | transition | reel_in
+
+gains:                           # flight path controller (tuned on thesis case 3)
+  course: {kp: 0.8, ki: 0.1, kd: 0.0, limit: 0.873, integral_limit: 0.349}   # rad of bank per rad
+  bank_kp: 3.0                   # aileron rad per rad of bank error
+  roll_damping: 0.15             # aileron rad per rad/s of roll rate
+  sideslip_kp: 1.0               # rudder rad per rad of sideslip
+  yaw_damping: 0.1               # rudder rad per rad/s of yaw rate
+  alpha: {kp: 1.0, ki: 1.0, kd: 0.0, limit: 0.524, integral_limit: 0.524}    # elevator rad per rad
+  pitch_damping: 0.2             # elevator rad per rad/s of pitch rate
+
+power:                           # figures of eight around 27 deg elevation, +-30 deg azimuth
+  pattern: {elevation_deg: 27.0, azimuth_deg: 30.0, turn_azimuth_deg: 25.0, turn_done_deg: 45.0}
+  alpha_deg: 5.0
+  winch: {mode: controller}      # v = k sqrt(F) between f_low and f_high
+transition:                      # out of the power zone: up towards the reel-in pattern
+  pattern: {elevation_deg: 50.0, azimuth_deg: 25.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0}
+  alpha_deg: 3.0
+  winch: {mode: controller}
+reel_in:                         # depowered, high in the window; the lower force controller reels in
+  pattern: {elevation_deg: 55.0, azimuth_deg: 20.0, turn_azimuth_deg: 15.0, turn_done_deg: 45.0}
+  alpha_deg: 0.0
+  winch: {mode: controller}
+park:                            # a holding pattern with the drum held
+  pattern: {elevation_deg: 45.0, azimuth_deg: 25.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0}
+  alpha_deg: 3.0
+  winch: {mode: speed, speed: 0.0}
+
+cycle:
+  enabled: false                 # true: pump between min_length and max_length
+  max_length: 490.0              # m: POWER -> TRANSITION
+  min_length: 330.0              # m: REEL_IN -> POWER
+  reel_in_elevation_deg: 40.0    # TRANSITION -> REEL_IN once this high

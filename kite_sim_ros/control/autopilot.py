@@ -1,0 +1,165 @@
+"""The autopilot: figures of eight in the power zone while reeling out, and (with a cycle) the
+pumping cycle: POWER → TRANSITION (out of the power zone, up) → REEL_IN (depowered, high, the
+winch pulling in at low force) → POWER again; PARK is a holding pattern high in the window with
+the drum held. Layers: this state machine picks the pattern, the angle of attack and the winch
+set point; FigureEightPlanner the course; FlightPathController the deflections.
+`calc_output` is pure, `update` commits the state (phases, counters, integrators)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .figure_eight import FigureEightPlanner, FigureEightSettings
+from .flight_path import FlightPathController, FlightPathGains
+from .kite_state import KiteState
+from .winch_controller import WinchControlParameters, WinchController
+
+PHASES = ("park", "power", "transition", "reel_in")
+
+
+WINCH_MODES = ("controller", "speed", "force")
+
+
+@dataclass(frozen=True)
+class WinchSetPoint:
+    """How the winch is commanded in a phase: `controller`, the winch controller of MODEL.md
+    §5b (v = k sqrt(F) between f_low and f_high; None: its configured limits); `speed`, a fixed
+    reel-out speed (m/s; 0 holds the drum); `force`, a tether force set point (N) for the
+    simulator's force-to-speed PI."""
+    mode: str = field(default="controller", metadata={"choices": WINCH_MODES})
+    speed: float = 0.0
+    force: float = field(default=600.0, metadata={"ge": 0.0})
+    f_low: float | None = field(default=None, metadata={"ge": 0.0})
+    f_high: float | None = field(default=None, metadata={"gt": 0.0})
+
+
+@dataclass(frozen=True)
+class PhaseSettings:
+    pattern: FigureEightSettings = FigureEightSettings()
+    alpha_deg: float = field(default=5.0, metadata={"ge": -10.0, "le": 15.0})
+    winch: WinchSetPoint = WinchSetPoint(speed=0.0)
+
+
+@dataclass(frozen=True)
+class CycleSettings:
+    """Pumping between two tether lengths; disabled: reel out for ever (thesis cases 3, 4)."""
+    enabled: bool = False
+    max_length: float = field(default=490.0, metadata={"gt": 0.0})   # m: POWER → TRANSITION
+    min_length: float = field(default=330.0, metadata={"gt": 0.0})   # m: REEL_IN → POWER
+    reel_in_elevation_deg: float = field(default=40.0, metadata={"gt": 0.0, "lt": 90.0})
+
+
+@dataclass(frozen=True)
+class AutopilotSettings:
+    start: str = field(default="power", metadata={"choices": PHASES})
+    gains: FlightPathGains = FlightPathGains()
+    power: PhaseSettings = PhaseSettings()
+    transition: PhaseSettings = PhaseSettings(
+        FigureEightSettings(elevation_deg=50.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
+        alpha_deg=3.0)
+    reel_in: PhaseSettings = PhaseSettings(
+        FigureEightSettings(elevation_deg=55.0, azimuth_deg=20.0, turn_azimuth_deg=15.0),
+        alpha_deg=0.0)
+    park: PhaseSettings = PhaseSettings(
+        FigureEightSettings(elevation_deg=45.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
+        alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0))
+    cycle: CycleSettings = CycleSettings()
+    winch_control: WinchControlParameters = WinchControlParameters()
+
+
+@dataclass(frozen=True)
+class AutopilotOutput:
+    aileron: float
+    elevator: float
+    rudder: float
+    winch_speed: float | None
+    winch_force: float | None
+    phase: str
+    pattern_phase: str
+
+
+class Autopilot:
+    def __init__(self, settings: AutopilotSettings = AutopilotSettings()):
+        self.settings = settings
+        self.flight = FlightPathController(settings.gains)
+        self.winch = WinchController(settings.winch_control)
+        self.winch_engaged = False          # the winch controller in charge at the last step
+        self.phase = settings.start
+        self.planner = FigureEightPlanner(self._phase_settings(self.phase).pattern)
+        self.cycles = 0
+        self.commanded_phase: str | None = None      # start / park requests (services)
+
+    def _phase_settings(self, phase: str) -> PhaseSettings:
+        return getattr(self.settings, phase)
+
+    def _next_phase(self, state: KiteState) -> str:
+        c, phase = self.settings.cycle, self.phase
+        if self.commanded_phase is not None:
+            return self.commanded_phase
+        if not c.enabled:
+            return phase
+        if phase == "power" and state.tether_length >= c.max_length:
+            return "transition"
+        if phase == "transition" and state.elevation >= math.radians(c.reel_in_elevation_deg):
+            return "reel_in"
+        if phase == "reel_in" and state.tether_length <= c.min_length:
+            return "power"
+        return phase
+
+    def _planner_for(self, phase: str) -> FigureEightPlanner:
+        planner = FigureEightPlanner(self._phase_settings(phase).pattern, self.planner.phase)
+        planner.figures = self.planner.figures
+        return planner
+
+    def calc_output(self, state: KiteState, dt: float) -> AutopilotOutput:
+        phase = self._next_phase(state)
+        settings = self._phase_settings(phase)
+        planner = self.planner if phase == self.phase else self._planner_for(phase)
+        guidance = planner.calc_output(state)
+        c = self.flight.calc_output(state, guidance.course, math.radians(settings.alpha_deg), dt,
+                                    guidance.turn)
+        w = settings.winch
+        if w.mode == "speed":
+            speed, force = w.speed, None
+        elif w.mode == "force":
+            speed, force = None, w.force
+        else:
+            speed, force = self._winch_controller(state).calc_output(
+                state.tether_force, state.reel_out_speed, w.f_low, w.f_high), None
+        return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase)
+
+    def _winch_controller(self, state: KiteState) -> WinchController:
+        """The winch controller, starting bumplessly from the drum's speed when it takes over."""
+        if not self.winch_engaged:
+            controller = WinchController(self.settings.winch_control)
+            controller.reset(state.reel_out_speed)
+            return controller
+        return self.winch
+
+    def update(self, state: KiteState, dt: float) -> None:
+        phase = self._next_phase(state)
+        if phase != self.phase:
+            if self.phase == "reel_in" and phase == "power":
+                self.cycles += 1
+            self.planner = self._planner_for(phase)
+            self.phase = phase
+        self.commanded_phase = None if self.commanded_phase == phase else self.commanded_phase
+        settings = self._phase_settings(phase)
+        guidance = self.planner.calc_output(state)
+        self.planner.update(state)
+        self.flight.update(state, guidance.course, math.radians(settings.alpha_deg), dt, guidance.turn)
+        w = settings.winch
+        if w.mode == "controller":
+            self.winch = self._winch_controller(state)
+            self.winch.update(state.tether_force, state.reel_out_speed, w.f_low, w.f_high)
+        self.winch_engaged = w.mode == "controller"
+
+    def request(self, phase: str) -> None:
+        """Switch to a phase at the next step (the node's start and park services)."""
+        if phase not in PHASES:
+            raise ValueError(f"unknown phase {phase!r} (known: {', '.join(PHASES)})")
+        self.commanded_phase = phase
+
+    @property
+    def figures(self) -> float:
+        return self.planner.figures

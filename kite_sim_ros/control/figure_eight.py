@@ -1,0 +1,68 @@
+"""Figures of eight on the wind-window sphere: fly towards an attractor point at one side, turn
+upwards at the end of the stretch (as the thesis' pilot did: the lift tilted towards the zenith
+keeps the kite from sinking in the turn), fly towards the other side, turn up again.
+`calc_output` gives the course set point and the forced turn direction; `update` commits the
+phase changes."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .flight_path import bearing, wrap
+from .kite_state import KiteState
+
+PHASES = ("to_left", "turn_at_left", "to_right", "turn_at_right")
+
+
+@dataclass(frozen=True)
+class FigureEightSettings:
+    elevation_deg: float = field(default=27.0, metadata={"gt": 0.0, "lt": 90.0})
+    azimuth_deg: float = field(default=30.0, metadata={"gt": 0.0, "lt": 90.0})   # attractors ±
+    turn_azimuth_deg: float = field(default=25.0, metadata={"gt": 0.0, "lt": 90.0})
+    turn_done_deg: float = field(default=45.0, metadata={"gt": 0.0, "le": 180.0})
+
+
+@dataclass(frozen=True)
+class Guidance:
+    course: float        # rad
+    turn: int            # +1 clockwise (χ growing), -1 anticlockwise, 0 the shortest way
+    phase: str
+
+
+class FigureEightPlanner:
+    def __init__(self, settings: FigureEightSettings = FigureEightSettings(), phase: str = "to_left"):
+        self.settings = settings
+        self.phase = phase
+        self.figures = 0.0            # completed half figures / 2
+
+    def _target(self, side: int) -> tuple[float, float]:
+        s = self.settings
+        return math.radians(s.elevation_deg), side * math.radians(s.azimuth_deg)
+
+    def _next_phase(self, state: KiteState) -> str:
+        s = self.settings
+        az, turn_az = state.azimuth, math.radians(s.turn_azimuth_deg)
+        if self.phase == "to_left" and az > turn_az:
+            return "turn_at_left"
+        if self.phase == "to_right" and az < -turn_az:
+            return "turn_at_right"
+        if self.phase in ("turn_at_left", "turn_at_right"):
+            side = -1 if self.phase == "turn_at_left" else 1
+            course = bearing(state.elevation, az, *self._target(side))
+            if abs(wrap(course - state.course)) < math.radians(s.turn_done_deg):
+                return "to_right" if side < 0 else "to_left"
+        return self.phase
+
+    def calc_output(self, state: KiteState) -> Guidance:
+        phase = self._next_phase(state)
+        side = 1 if phase in ("to_left", "turn_at_right") else -1
+        course = bearing(state.elevation, state.azimuth, *self._target(side))
+        # at the left end (flying towards +azimuth, χ ≈ +π/2) turning up means χ falls through 0
+        turn = {"turn_at_left": -1, "turn_at_right": 1}.get(phase, 0)
+        return Guidance(course, turn, phase)
+
+    def update(self, state: KiteState) -> None:
+        phase = self._next_phase(state)
+        if phase != self.phase and phase in ("to_left", "to_right"):
+            self.figures += 0.5
+        self.phase = phase

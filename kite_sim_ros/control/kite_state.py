@@ -1,0 +1,60 @@
+"""What a flight controller measures of the kite, from a Simulator observation (headless) or from
+kite_sim's topics (the autopilot node): the same data either way, so the same controller flies
+both. Vectors in `map` (the wind frame: x downwind, z up), attitude world-from-body (FRD)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class KiteState:
+    time: float
+    position: np.ndarray           # m0 (the cg), m
+    velocity: np.ndarray           # m/s
+    attitude: np.ndarray           # world-from-body rotation, FRD
+    body_rates: np.ndarray         # p, q, r (rad/s, FRD)
+    airspeed: float
+    angle_of_attack: float         # rad
+    sideslip: float                # rad
+    tether_force: float            # N, at the ground
+    tether_length: float           # m
+    reel_out_speed: float          # m/s
+
+    @staticmethod
+    def from_observation(o) -> "KiteState":
+        return KiteState(o.time, o.position, o.velocity, o.attitude, o.body_rates, o.airspeed,
+                         o.angle_of_attack, o.sideslip, o.tether_force_ground, o.tether_length,
+                         o.reel_out_speed)
+
+    @property
+    def elevation(self) -> float:
+        x, y, z = self.position
+        return math.atan2(z, math.hypot(x, y))
+
+    @property
+    def azimuth(self) -> float:
+        """> 0 towards +y (left, looking downwind)."""
+        return math.atan2(self.position[1], self.position[0])
+
+    def sphere_axes(self):
+        """e_r (out along the tether), e_up (towards the zenith), e_az (towards +azimuth)."""
+        el, az = self.elevation, self.azimuth
+        ce, se, ca, sa = math.cos(el), math.sin(el), math.cos(az), math.sin(az)
+        return (np.array([ce * ca, ce * sa, se]), np.array([-se * ca, -se * sa, ce]),
+                np.array([-sa, ca, 0.0]))
+
+    @property
+    def course(self) -> float:
+        """Direction of flight on the sphere: 0 up, +π/2 towards +azimuth."""
+        _, e_up, e_az = self.sphere_axes()
+        return math.atan2(self.velocity @ e_az, self.velocity @ e_up)
+
+    @property
+    def bank(self) -> float:
+        """Roll of the wings out of the sphere's tangent plane, > 0 right wing towards the ground
+        station: a positive bank tilts the lift to the right and turns the course up (χ̇ > 0)."""
+        e_r = self.position / np.linalg.norm(self.position)
+        return math.asin(max(-1.0, min(1.0, -float(self.attitude[:, 1] @ e_r))))

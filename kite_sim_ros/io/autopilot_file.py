@@ -1,0 +1,43 @@
+"""Read the autopilot's settings (config/autopilot.yaml or a path), optionally with a scenario's
+overrides on top; its `winch_control` names the winch controller's file."""
+from __future__ import annotations
+
+import dataclasses
+
+from ..control.autopilot import AutopilotSettings
+from ..paths import resolve
+from .kite_files import read_yaml
+from .schema import ConfigError, build
+from .winch_control_file import load_winch_control
+
+
+def _merged(base: dict, overrides: dict) -> dict:
+    out = dict(base)
+    for key, value in overrides.items():
+        out[key] = _merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_autopilot(name_or_path="autopilot", overrides: dict | None = None,
+                   overrides_path=None, prefix: str = "autopilot") -> AutopilotSettings:
+    """Autopilot settings by name in config/ or by path; `overrides` (a scenario's `autopilot:`
+    mapping, from the file overrides_path) replace single keys. Every field is checked."""
+    path = resolve(name_or_path, ".", suffixes=(".yaml",))
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(path, "<top level>", "must be a mapping")
+    winch_file = data.pop("winch_control", "winch_control")
+    if not isinstance(winch_file, str):
+        raise ConfigError(path, "winch_control", "must name a winch controller file")
+    winch = load_winch_control(winch_file)
+    build(AutopilotSettings, data, path)                      # the file alone, named as such
+    if overrides:
+        data = _merged(data, overrides)
+        settings = build(AutopilotSettings, data, overrides_path or path, prefix)
+    else:
+        settings = build(AutopilotSettings, data, path)
+    c = settings.cycle
+    if c.enabled and not c.min_length < c.max_length:
+        raise ConfigError(overrides_path or path, f"{prefix}.cycle.max_length",
+                          f"must be > min_length ({c.min_length}) (got {c.max_length})")
+    return dataclasses.replace(settings, winch_control=winch)
