@@ -125,10 +125,17 @@ def tether_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
     """The reeling tether (§5.5): n segments from the fixed ground particle to m0, springs and
     dampers scaled with the segment length, perpendicular drag split to the segment ends.
     Writes the tension at the ground and at the kite into diag."""
+    tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag)
+    tether_drag_forces(pos, vel, m, origin, buf, forces, 0, m.n_segments)
+
+
+@njit(cache=True)
+def tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
+    """The segments' spring-dampers (eq 5.23) with length-scaled k_s, k_d (§5.5); the tension at
+    the ground and at the kite into diag."""
     n = m.n_segments
     l_s = tether_segment_length(tether_length, n)
     k_s, k_d = tether_segment_stiffness(l_s, m.tether_unit_stiffness, m.tether_unit_damping)
-    wind_mid = buf[3:6]
     for j in range(n):
         a, b = j - 1, j        # particle indices of the segment's ends; a = -1 is the ground
         p_a = origin if a < 0 else pos[a]
@@ -145,6 +152,16 @@ def tether_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
             forces[b, c] += buf[c]
             if a >= 0:
                 forces[a, c] -= buf[c]
+
+
+@njit(cache=True)
+def tether_drag_forces(pos, vel, m, origin, buf, forces, first, last):
+    """Perpendicular drag of segments first .. last-1 (eq 5.26-5.28), half on each end."""
+    wind_mid = buf[3:6]
+    for j in range(first, last):
+        a, b = j - 1, j
+        p_a = origin if a < 0 else pos[a]
+        v_a = origin if a < 0 else vel[a]
         z_mid = 0.5 * (p_a[2] + pos[b, 2])
         wind_mid[0], wind_mid[1], wind_mid[2] = wind_velocity(z_mid, m), 0.0, 0.0
         tether_segment_drag(p_a, pos[b], v_a, vel[b], wind_mid, air_density(z_mid, m.rho_0),

@@ -103,3 +103,22 @@ def rate_limited_set_speed(v_set_wanted: float, v_set_last: float, dt: float,
     """The speed set point moved towards the wanted one by at most max_acceleration_set · dt."""
     step = params.max_acceleration_set * dt
     return v_set_last + min(max(v_set_wanted - v_set_last, -step), step)
+
+
+@njit(cache=True)
+def winch_acceleration_derivatives(v_ro, v_set, tether_force, braking, p):
+    """∂a/∂v_ro and ∂a/∂F_t of winch_acceleration (§5b): dτ_g/dΔ = u² R2 (R2² - L²Δ²) /
+    (ω_s² (R2² + L²Δ²)²), dΔsign/dω = ε² / (ω² + ε²)^(3/2)."""
+    n, r, inertia = p[0], p[1], p[2]
+    if braking:
+        return -p[10], 0.0
+    omega = n / r * v_ro
+    omega_sync = n / r * v_set
+    slip = omega_sync - omega
+    voltage, inductivity, omega_s = p[3], p[4], max(p[5], abs(omega_sync))
+    resistance, eps = p[6], p[9]
+    denominator = resistance**2 + (inductivity * slip) ** 2
+    dtau_g_dslip = (voltage * voltage * resistance * (resistance**2 - (inductivity * slip) ** 2)
+                    / (omega_s * omega_s * denominator * denominator))
+    dtau_f_dv = p[7] * eps * eps / (omega * omega + eps * eps) ** 1.5 * (n / r) + p[8]
+    return r / n * (-(n / r) * dtau_g_dslip - dtau_f_dv) / inertia, (r / n) ** 2 / inertia

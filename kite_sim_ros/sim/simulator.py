@@ -28,6 +28,8 @@ from .initial_state import InitialState, initial_state
 from .model_setup import LINK_DAMPING, LINK_STIFFNESS, build_model_arrays
 from .observation import Observation, SurfaceState
 from .particle_cache import load_particle_model
+from .radau_stepper import RadauStepper
+from .second_order import kite_problem
 from .solvers import SolverSettings, StepStatistics, Stepper
 
 PARTICLE_NAMES = ("m0", "m1", "m2", "m3", "m4", "m5")
@@ -57,7 +59,7 @@ class Inputs:
 
 
 class Simulator:
-    """A kite on its tether (or in free flight), stepped by Assimulo's Radau5."""
+    """A kite on its tether (or in free flight), stepped by the solver of its SolverSettings."""
 
     def __init__(self, kite: KiteDefinition | str = "ap2", environment: Environment = Environment(),
                  tether: TetherParameters | None = TetherParameters(),
@@ -106,8 +108,13 @@ class Simulator:
         self.force_pi.reset()
         self._inputs[:] = 0.0
         self._inputs[IN_V_SET], self._inputs[IN_BRAKE] = self._v_set, float(self._braking)
-        self.stepper = Stepper(self._rhs, self._residual, 0.0, self._y0, self.solver_settings,
-                               3 * self.n_particles)
+        if self.solver_settings.name == "radau_iia":
+            problem = kite_problem(self.model, self._inputs, self.n_particles)
+            self.stepper = RadauStepper(problem, 0.0, self._y0, self.solver_settings,
+                                        3 * self.n_particles)
+        else:
+            self.stepper = Stepper(self._rhs, self._residual, 0.0, self._y0, self.solver_settings,
+                                   3 * self.n_particles)
         self.crashed, self.crash_particle = False, ""
         self.observation = self._observe(self._y0, StepStatistics(), 0)
         return self.observation

@@ -1,5 +1,7 @@
-"""Assimulo's Radau5DAE (the thesis' solver, on R(t, y, ẏ) = 0) and Radau5ODE (the same Hairer
-method on ẏ = f(y)), stepped once per control step with recovery from failures."""
+"""The solvers of a control step: Assimulo's Radau5DAE (the thesis' solver, on R(t, y, ẏ) = 0) and
+Radau5ODE (the same Hairer method on ẏ = f(y)), and radau_iia, our persistent numba RADAU5 on the
+second-order form (sim/radau_iia.py); each stepped once per control step with recovery from
+failures."""
 from __future__ import annotations
 
 import logging
@@ -12,13 +14,13 @@ from assimulo.problem import Explicit_Problem, Implicit_Problem
 from assimulo.solvers import Radau5DAE, Radau5ODE
 
 log = logging.getLogger(__name__)
-SOLVERS = ("radau5dae", "radau5ode")
+SOLVERS = ("radau_iia", "radau5dae", "radau5ode")
 
 
 @dataclass(frozen=True)
 class SolverSettings:
     """Thesis Table 5.9, except quot1 = 0.99: with 1.0 Radau5 aborts with 'step size became too
-    small' at a step's end about once per 3000 steps."""
+    small' at a step's end about once per 3000 steps. min_step is radau_iia's step floor."""
     name: str = field(default="radau5dae", metadata={"choices": SOLVERS})
     inith: float = field(default=0.003, metadata={"gt": 0.0})
     thet: float = 0.09
@@ -31,6 +33,7 @@ class SolverSettings:
     rtol: float = field(default=1e-3, metadata={"gt": 0.0})
     max_retries: int = field(default=3, metadata={"ge": 0})
     maxsteps: int = field(default=20000, metadata={"gt": 0})
+    min_step: float = field(default=1e-9, metadata={"gt": 0.0})
 
 
 @dataclass
@@ -39,6 +42,7 @@ class StepStatistics:
     steps: int = 0
     residual_evaluations: int = 0
     jacobians: int = 0
+    factorisations: int = 0
     error_test_failures: int = 0
     retries: int = 0
     failed: bool = False
@@ -49,7 +53,8 @@ class StepStatistics:
 # Assimulo's Radau5 counts per simulate() call (it restarts there); the finite-difference
 # Jacobian's evaluations are counted apart from the others.
 _COUNTERS = (("steps", ("nsteps",)), ("residual_evaluations", ("nfcns", "nfcnjacs")),
-             ("jacobians", ("njacs",)), ("error_test_failures", ("nerrfails",)))
+             ("jacobians", ("njacs",)), ("error_test_failures", ("nerrfails",)),
+             ("factorisations", ("nlus",)))
 
 
 class Stepper:

@@ -1,0 +1,226 @@
+"""Jacobian of the accelerations (MODEL.md §6) in second-order form, for the Radau IIA solver:
+with x = (positions, l_t) and v = (velocities, v_ro), the blocks ∂a/∂x and ∂a/∂v of
+a = (F_i / m_i, v̇_ro), each of size 3N + 1, row and column 3i + c for particle i, 3N for the
+winch. Analytic where the force is stiff or simple: the spring-dampers (eq 5.23) with the
+tether's length-scaled rest length, stiffness and masses (§5.5), gravity and the winch (§5b).
+By coloured central differences where it is neither: the surfaces' lift, drag and moment
+couples and the fuselage drag (§3; tables, flow angles), which couple the six kite particles
+among themselves, and the tether drag (eq 5.26-5.28), which couples only chain neighbours, so
+every third tether particle shares one evaluation. Allocation-free, numba-compiled.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .dynamics import (DIAG_GROUND_FORCE, IN_BRAKE, IN_V_SET, N_KITE, Workspace, kite_air_forces,
+                       make_workspace, moving_particles, particle_forces, tether_drag_forces)
+from .tether import tether_particle_mass, tether_segment_length, tether_segment_stiffness
+from .winch import winch_acceleration_derivatives
+
+# Central-difference increments: cbrt(uround) times the scale on which the forces vary, the
+# kite's size for positions and a tenth of a flight speed for velocities (an increment scaled
+# with |p| ~ 100 m would be far too coarse for a 1 m kite, one with |p| -> 0 lost to roundoff).
+FD_POSITION_STEP = 6e-6     # m
+FD_VELOCITY_STEP = 6e-5     # m/s
+
+
+class JacobianWorkspace(NamedTuple):
+    y: np.ndarray          # the state, perturbed one coloured group at a time
+    w: Workspace           # the perturbed evaluations' buffers
+    plus: np.ndarray       # (N, 3) the forward evaluation of a central difference
+    kx: np.ndarray         # (3, 3) ∂F/∂s of one spring-damper
+    kv: np.ndarray         # (3, 3) ∂F/∂ṡ
+    unit: np.ndarray       # (3,) ŝ
+    grad: np.ndarray       # (3,) ∂|F|/∂s
+
+
+def make_jacobian_workspace(n_segments: int) -> JacobianWorkspace:
+    n_p = moving_particles(n_segments)
+    return JacobianWorkspace(np.zeros(6 * n_p + 2), make_workspace(n_segments), np.zeros((n_p, 3)),
+                             np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3))
+
+
+@njit(cache=True)
+def spring_damper_jacobian(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, compression_factor, jw):
+    """Derivatives of the force F = g ŝ on j of the spring-damper i→j (eq 5.23), s = p_i - p_j,
+    g = k(|s| - l) + k_d ŝ·ṡ: jw.kx = ∂F/∂s = ŝ ⊗ ∂g/∂s + (g/|s|)(I - ŝŝᵀ) with
+    ∂g/∂s = k ŝ + (k_d/|s|)(ṡ - (ŝ·ṡ)ŝ) in jw.grad, jw.kv = ∂F/∂ṡ = k_d ŝŝᵀ, ŝ in jw.unit.
+    Returns g, the active k (compression_factor·k_s while slack), ŝ·ṡ and |s|."""
+    u, grad, kx, kv = jw.unit, jw.grad, jw.kx, jw.kv
+    length = math.sqrt((p_i[0] - p_j[0]) ** 2 + (p_i[1] - p_j[1]) ** 2 + (p_i[2] - p_j[2]) ** 2)
+    for c in range(3):
+        u[c] = (p_i[c] - p_j[c]) / length
+    stretch = length - rest_length
+    k = k_s if stretch >= 0.0 else compression_factor * k_s
+    rate = 0.0
+    for c in range(3):
+        rate += u[c] * (v_i[c] - v_j[c])
+    g = k * stretch + k_d * rate
+    for c in range(3):
+        grad[c] = k * u[c] + k_d / length * ((v_i[c] - v_j[c]) - rate * u[c])
+    for c in range(3):
+        for d in range(3):
+            kx[c, d] = u[c] * grad[d] + g / length * ((1.0 if c == d else 0.0) - u[c] * u[d])
+            kv[c, d] = k_d * u[c] * u[d]
+    return g, k, rate, length
+
+
+@njit(cache=True)
+def add_spring_blocks(i, j, masses, jw, jx, jv):
+    """The blocks of one spring-damper i→j into ∂a/∂x and ∂a/∂v; i < 0 is the fixed ground."""
+    for c in range(3):
+        for d in range(3):
+            kx, kv = jw.kx[c, d], jw.kv[c, d]
+            jx[3 * j + c, 3 * j + d] -= kx / masses[j]
+            jv[3 * j + c, 3 * j + d] -= kv / masses[j]
+            if i >= 0:
+                jx[3 * j + c, 3 * i + d] += kx / masses[j]
+                jv[3 * j + c, 3 * i + d] += kv / masses[j]
+                jx[3 * i + c, 3 * i + d] -= kx / masses[i]
+                jv[3 * i + c, 3 * i + d] -= kv / masses[i]
+                jx[3 * i + c, 3 * j + d] += kx / masses[i]
+                jv[3 * i + c, 3 * j + d] += kv / masses[i]
+
+
+@njit(cache=True)
+def spring_jacobian(pos, vel, tether_length, v_ro, inputs, m, w, jw, jx, jv):
+    """Kite links, tether segments (with their dependence on l_t through l_s = l_t/n,
+    k = c/l_s, k_d = d/l_s) and the winch's dependence on the ground tension."""
+    n_p = w.masses.shape[0]
+    ko = n_p - N_KITE
+    n3 = 3 * n_p
+    masses = w.masses
+    for k in range(m.links.shape[0]):
+        i, j = ko + m.links[k, 0], ko + m.links[k, 1]
+        spring_damper_jacobian(pos[i], pos[j], vel[i], vel[j], m.rest_lengths[k], m.link_stiffness,
+                               m.link_damping, 1.0, jw)
+        add_spring_blocks(i, j, masses, jw, jx, jv)
+    n = m.n_segments
+    if n == 0:
+        return
+    l_s = tether_segment_length(tether_length, n)
+    k_s, k_d = tether_segment_stiffness(l_s, m.tether_unit_stiffness, m.tether_unit_damping)
+    da_dv, da_df = winch_acceleration_derivatives(v_ro, inputs[IN_V_SET], w.diag[DIAG_GROUND_FORCE],
+                                                  inputs[IN_BRAKE] > 0.5, m.winch)
+    for j in range(n):
+        a, b = j - 1, j
+        p_a = w.origin if a < 0 else pos[a]
+        v_a = w.origin if a < 0 else vel[a]
+        g, k, rate, length = spring_damper_jacobian(p_a, pos[b], v_a, vel[b], l_s, k_s, k_d,
+                                                    m.tether_compression_factor, jw)
+        add_spring_blocks(a, b, masses, jw, jx, jv)
+        # F_b = g ŝ, F_a = -F_b; ∂g/∂l_t through l_s, k and k_d, all ∝ 1/l_t or l_t
+        dg_dl = -k / tether_length * (length - l_s) - k / n - k_d / tether_length * rate
+        for c in range(3):
+            jx[3 * b + c, n3] += jw.unit[c] * dg_dl / masses[b]
+            if a >= 0:
+                jx[3 * a + c, n3] -= jw.unit[c] * dg_dl / masses[a]
+        if j == 0:   # the winch feels the ground tension g of this segment, s = 0 - p_b
+            for d in range(3):
+                jx[n3, 3 * b + d] -= da_df * jw.grad[d]
+                jv[n3, 3 * b + d] -= da_df * k_d * jw.unit[d]
+            jx[n3, n3] += da_df * dg_dl
+    jv[n3, n3] += da_dv
+    # the tether particles' masses grow with l_t: ∂(F/m)/∂l_t gains (∂F_gravity/∂l_t - a ∂m/∂l_t)/m
+    dm_tp = tether_particle_mass(l_s, m.tether_diameter, m.tether_density) / tether_length
+    for i in range(ko + 1):
+        dm = dm_tp if i < ko else 0.5 * dm_tp
+        for c in range(3):
+            accel = w.forces[i, c] / masses[i]
+            gravity = -m.gravity * dm if c == 2 else 0.0
+            jx[3 * i + c, n3] += (gravity - accel * dm) / masses[i]
+
+
+@njit(cache=True)
+def soft_forces(pos, vel, ko, inputs, m, w):
+    """Into w.forces: the forces the differences cover, the surfaces', the fuselage's and every
+    tether segment's drag."""
+    w.forces[:, :] = 0.0
+    kite_air_forces(pos, vel, ko, inputs, m, w)
+    if m.n_segments > 0:
+        tether_drag_forces(pos, vel, m, w.origin, w.buf, w.forces, 0, m.n_segments)
+
+
+@njit(cache=True)
+def kite_soft_forces(pos, vel, ko, inputs, m, w):
+    """Into w.forces: what moving a kite particle changes apart from the springs, the surfaces,
+    the fuselage and the drag of the segment ending at m0."""
+    w.forces[:, :] = 0.0
+    kite_air_forces(pos, vel, ko, inputs, m, w)
+    if m.n_segments > 0:
+        tether_drag_forces(pos, vel, m, w.origin, w.buf, w.forces, m.n_segments - 1, m.n_segments)
+
+
+@njit(cache=True)
+def soft_force_jacobian(y, inputs, m, masses, jw, jx, jv):
+    """Coloured central differences of the aerodynamic and tether-drag forces, divided by the
+    masses and added into jx, jv: one column per kite coordinate (the surfaces couple all six
+    kite particles), and one pair of evaluations per tether coordinate for every third particle
+    at once (a segment's drag moves only its two ends, so rows i-1..i+1 tell them apart)."""
+    n_p = masses.shape[0]
+    ko = n_p - N_KITE
+    n3 = 3 * n_p
+    n = m.n_segments
+    yp = jw.y
+    yp[:] = y
+    pos = yp[0:n3].reshape((n_p, 3))
+    vel = yp[n3:2 * n3].reshape((n_p, 3))
+    w, plus = jw.w, jw.plus
+    first_row = ko - 1 if n >= 2 else ko
+    for i in range(ko, n_p):
+        for d in range(3):
+            for block in range(2):
+                index = 3 * i + d + block * n3
+                delta = FD_POSITION_STEP if block == 0 else FD_VELOCITY_STEP
+                yp[index] = y[index] + delta
+                kite_soft_forces(pos, vel, ko, inputs, m, w)
+                plus[:, :] = w.forces
+                yp[index] = y[index] - delta
+                kite_soft_forces(pos, vel, ko, inputs, m, w)
+                yp[index] = y[index]
+                jac = jx if block == 0 else jv
+                for r in range(first_row, n_p):
+                    for c in range(3):
+                        change = plus[r, c] - w.forces[r, c]
+                        jac[3 * r + c, 3 * i + d] += change / (2.0 * delta * masses[r])
+    if n < 2:
+        return
+    n_tether = ko           # tether particles 0 .. n-2; row ko (m0) is the chain's end
+    for colour in range(3):
+        for d in range(3):
+            for block in range(2):
+                delta = FD_POSITION_STEP if block == 0 else FD_VELOCITY_STEP
+                for sign in range(2):
+                    for i in range(colour, n_tether, 3):
+                        yp[3 * i + d + block * n3] = y[3 * i + d + block * n3] + (
+                            delta if sign == 0 else -delta)
+                    out = plus if sign == 0 else w.forces
+                    out[:, :] = 0.0
+                    tether_drag_forces(pos, vel, m, w.origin, w.buf, out, 0, n)
+                for i in range(colour, n_tether, 3):
+                    yp[3 * i + d + block * n3] = y[3 * i + d + block * n3]
+                jac = jx if block == 0 else jv
+                for r in range(ko + 1):
+                    for i in range(max(r - 1, 0), min(r + 2, n_tether)):
+                        if i % 3 == colour:
+                            for c in range(3):
+                                change = plus[r, c] - w.forces[r, c]
+                                jac[3 * r + c, 3 * i + d] += change / (2.0 * delta * masses[r])
+
+
+@njit(cache=True)
+def acceleration_jacobian_blocks(y, inputs, m, w, jw, jx, jv):
+    """∂a/∂x into jx and ∂a/∂v into jv at the model state y (layout of dynamics.py)."""
+    n_p = w.masses.shape[0]
+    n3 = 3 * n_p
+    pos = y[0:n3].reshape((n_p, 3))
+    vel = y[n3:2 * n3].reshape((n_p, 3))
+    particle_forces(y, inputs, m, w)
+    jx[:, :] = 0.0
+    jv[:, :] = 0.0
+    spring_jacobian(pos, vel, y[2 * n3], y[2 * n3 + 1], inputs, m, w, jw, jx, jv)
+    soft_force_jacobian(y, inputs, m, w.masses, jw, jx, jv)

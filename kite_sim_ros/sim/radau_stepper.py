@@ -1,0 +1,80 @@
+"""radau_iia as a Stepper: the persistent numba Radau IIA (sim/radau_iia.py) on the kite's
+second-order form, one compiled call per control step, with the recovery of sim/solvers.py."""
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from . import radau_iia as radau
+from .second_order import KiteProblem, to_model_layout, to_solver_layout
+from .solvers import SolverSettings, StepStatistics
+
+log = logging.getLogger(__name__)
+
+
+def solver_tolerances(n_positions: int, settings: SolverSettings) -> np.ndarray:
+    """atol in the solver layout (positions and l_t, then velocities and v_ro)."""
+    n2 = n_positions + 1
+    atol = np.full(2 * n2, settings.atol_velocity)
+    atol[:n2] = settings.atol_position
+    return atol
+
+
+class RadauStepper:
+    """Integrates the kite from one control step to the next, keeping the solver's step size,
+    Jacobian, factorisations and collocation polynomial; on failure it retries from the last good
+    (t, y) from scratch with inith / 10 each time, and a persistent failure is reported."""
+
+    def __init__(self, problem: KiteProblem, t0: float, y0: np.ndarray, settings: SolverSettings,
+                 n_positions: int):
+        self.problem, self.settings = problem, settings
+        self.atol = solver_tolerances(n_positions, settings)
+        self._start(t0, y0, settings.inith)
+
+    def _start(self, t0, y0, inith):
+        s = self.settings
+        self.memory = radau.make_memory(to_solver_layout(np.asarray(y0, float)), self.atol, s.rtol,
+                                        inith, s.thet, s.fac1, s.fac2, s.quot1, s.quot2, s.min_step,
+                                        s.maxsteps)
+        self.memory.s[radau.S_T] = t0
+        self.t, self.y = t0, np.array(y0, dtype=float)
+
+    def reset(self, t0: float, y0: np.ndarray) -> None:
+        """Start again from (t0, y0), forgetting the step size, Jacobian and polynomial."""
+        self._start(t0, y0, self.settings.inith)
+
+    def _add_counters(self, stats: StepStatistics) -> None:
+        c = self.memory.count
+        stats.steps += int(c[radau.C_STEPS])
+        stats.residual_evaluations += int(c[radau.C_RHS])
+        stats.jacobians += int(c[radau.C_JACOBIANS])
+        stats.factorisations += int(c[radau.C_FACTORISATIONS])
+        stats.error_test_failures += int(c[radau.C_REJECTED])
+
+    def advance(self, t_end: float) -> StepStatistics:
+        """Integrate to t_end; on failure retry from the last good state with inith / 10 each
+        time; a failure that persists leaves the state at the last good one and is reported."""
+        stats = StepStatistics()
+        start = time.perf_counter()
+        inith = self.settings.inith
+        while True:
+            status = radau.advance(self.problem, self.memory, t_end)
+            self._add_counters(stats)
+            ok = status == radau.STATUS_OK and bool(np.all(np.isfinite(self.memory.y)))
+            if ok:
+                self.t, self.y = t_end, to_model_layout(self.memory.y)
+                break
+            message = radau.STATUS_MESSAGES[status] or "non-finite state"
+            if stats.retries >= self.settings.max_retries:
+                stats.failed, stats.message = True, message
+                log.warning("solver failed at t=%.3f after %d retries: %s", self.t, stats.retries,
+                            message)
+                self._start(self.t, self.y, self.settings.inith)
+                break
+            stats.retries += 1
+            inith /= 10.0
+            self._start(self.t, self.y, inith)
+        stats.wall_time = time.perf_counter() - start
+        return stats
