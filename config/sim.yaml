@@ -9,7 +9,7 @@
     failsafe.surfaces: neutral  # neutral | hold
     failsafe.winch: stop        # stop (speed 0: the brake holds) | hold
     record: ""                  # a bag folder to record into, "" for none
-    solver: radau5dae           # radau5dae | radau5ode
+    solver: radau_iia           # radau_iia (persistent numba RADAU5) | radau5dae | radau5ode
     environment.v_ref: 6.92     # m/s at z_ref
     environment.z_ref: 6.0
     environment.profile: fitted # power | log | fitted | uniform

@@ -30,7 +30,7 @@ from .convert import message_class, to_ros
 TIME_MODES = ("realtime", "fast")
 PARAMETERS = {   # name: default (ROS parameters are flat; dots group them in config/sim.yaml)
     "kite": "ap2", "rate_hz": 50.0, "time_mode": "realtime", "command_timeout": 0.25,
-    "failsafe.surfaces": "neutral", "failsafe.winch": "stop", "record": "", "solver": "radau5dae",
+    "failsafe.surfaces": "neutral", "failsafe.winch": "stop", "record": "", "solver": "radau_iia",
     "environment.v_ref": 6.92, "environment.z_ref": 6.0, "environment.profile": "fitted",
     "tether.segments": 6, "tether.length": 150.0, "tether.diameter": 0.004, "free_flight": False,
     "initial.elevation_deg": 60.0, "initial.azimuth_deg": 0.0, "initial.pitch_deg": 0.0,

@@ -73,15 +73,16 @@ SAFE = 0.9
  S_FACL, S_FACR, S_QUOT1, S_QUOT2, S_MIN_STEP) = range(16)
 N_SCALARS = 16
 # ... flags and settings (RadauMemory.flags) ...
-F_FIRST, F_HAVE_JACOBIAN, F_HAVE_LU, F_ACCEPTED, F_MAX_STEPS = range(5)
-N_FLAGS = 5
+F_FIRST, F_HAVE_JACOBIAN, F_HAVE_LU, F_ACCEPTED, F_MAX_STEPS, F_FIXED_STEP = range(6)
+N_FLAGS = 6
 # ... and what the last call cost (RadauMemory.count).
 (C_STEPS, C_ACCEPTED, C_REJECTED, C_NEWTON_FAILURES, C_RHS, C_JACOBIANS, C_FACTORISATIONS,
  C_STATUS) = range(8)
 N_COUNTS = 8
-STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_FLOOR, STATUS_SINGULAR = 0, 1, 2, 3
+STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_FLOOR, STATUS_SINGULAR, STATUS_NO_CONVERGENCE = range(5)
 STATUS_MESSAGES = ("", "more than max_steps steps in one call", "step size fell below min_step",
-                   "singular iteration matrix five times in a row")
+                   "singular iteration matrix five times in a row",
+                   "Newton iteration failed at the fixed step")
 
 
 class RadauMemory(NamedTuple):
@@ -108,9 +109,10 @@ class RadauMemory(NamedTuple):
 
 
 def make_memory(y0, atol, rtol, h0, thet=0.09, fac1=0.15, fac2=10.0, quot1=0.99, quot2=1.5,
-                min_step=1e-9, max_steps=20000) -> RadauMemory:
+                min_step=1e-9, max_steps=20000, fixed_step=False) -> RadauMemory:
     """A fresh solver state at y0 (solver layout, x then v) with Hairer's tolerance transformation;
-    fac1/fac2 bound h_new/h from below/above (RADAU5's WORK(8), WORK(9))."""
+    fac1/fac2 bound h_new/h from below/above (RADAU5's WORK(8), WORK(9)). fixed_step: each call
+    is one step of t_end - t, accepted whatever the error estimate (for measuring the order)."""
     y0 = np.array(y0, dtype=float)
     n = y0.shape[0]
     n2 = n // 2
@@ -128,7 +130,7 @@ def make_memory(y0, atol, rtol, h0, thet=0.09, fac1=0.15, fac2=10.0, quot1=0.99,
     s[S_FNEWT] = max(10.0 * UROUND / rtol_t, min(0.03, math.sqrt(rtol_t)))
     s[S_THET], s[S_FACL], s[S_FACR] = thet, 1.0 / fac1, 1.0 / fac2
     s[S_QUOT1], s[S_QUOT2], s[S_MIN_STEP] = quot1, quot2, min_step
-    mem.flags[F_FIRST], mem.flags[F_MAX_STEPS] = 1, max_steps
+    mem.flags[F_FIRST], mem.flags[F_MAX_STEPS], mem.flags[F_FIXED_STEP] = 1, max_steps, fixed_step
     update_scale(mem)
     return mem
 
@@ -360,7 +362,8 @@ def advance(problem, mem, t_end):
         return STATUS_OK
     rhs(problem, y, mem.y0)
     count[C_RHS] += 1
-    h = fit_to_interval(s[S_H], t_end - t, s[S_QUOT1])
+    fixed = flags[F_FIXED_STEP] == 1
+    h = t_end - t if fixed else fit_to_interval(s[S_H], t_end - t, s[S_QUOT1])
     need_jacobian = flags[F_HAVE_JACOBIAN] == 0 or s[S_THETA] > s[S_THET]
     need_lu = flags[F_HAVE_LU] == 0 or abs(h - s[S_HFACT]) > 1e-9 * h
     jacobian_fresh = False        # computed at this step's start point (RADAU5's CALJAC)
@@ -397,6 +400,9 @@ def advance(problem, mem, t_end):
         code, newt, factor = newton(problem, mem, h)
         if code != 0:
             count[C_NEWTON_FAILURES] += 1
+            if fixed:
+                count[C_STATUS] = STATUS_NO_CONVERGENCE
+                return STATUS_NO_CONVERGENCE
             h *= factor
             reject, need_lu = True, True
             need_jacobian = not jacobian_fresh
@@ -411,7 +417,7 @@ def advance(problem, mem, t_end):
         fac = min(SAFE, SAFE * (1 + 2 * NIT) / (newt + 2 * NIT))
         quot = max(s[S_FACR], min(s[S_FACL], err ** 0.25 / fac))
         h_new = h / quot
-        if err >= 1.0:                           # rejected
+        if err >= 1.0 and not fixed:             # rejected
             count[C_REJECTED] += 1
             if flags[F_FIRST]:
                 h *= 0.1

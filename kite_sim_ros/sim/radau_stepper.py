@@ -14,12 +14,13 @@ from .solvers import SolverSettings, StepStatistics
 log = logging.getLogger(__name__)
 
 
-def solver_tolerances(n_positions: int, settings: SolverSettings) -> np.ndarray:
-    """atol in the solver layout (positions and l_t, then velocities and v_ro)."""
+def solver_tolerances(n_positions: int, settings: SolverSettings) -> tuple[float, np.ndarray]:
+    """rtol, and atol in the solver layout (positions and l_t, then velocities and v_ro)."""
+    rtol, atol_position, atol_velocity = settings.tolerances()
     n2 = n_positions + 1
-    atol = np.full(2 * n2, settings.atol_velocity)
-    atol[:n2] = settings.atol_position
-    return atol
+    atol = np.full(2 * n2, atol_velocity)
+    atol[:n2] = atol_position
+    return rtol, atol
 
 
 class RadauStepper:
@@ -30,12 +31,12 @@ class RadauStepper:
     def __init__(self, problem: KiteProblem, t0: float, y0: np.ndarray, settings: SolverSettings,
                  n_positions: int):
         self.problem, self.settings = problem, settings
-        self.atol = solver_tolerances(n_positions, settings)
+        self.rtol, self.atol = solver_tolerances(n_positions, settings)
         self._start(t0, y0, settings.inith)
 
     def _start(self, t0, y0, inith):
         s = self.settings
-        self.memory = radau.make_memory(to_solver_layout(np.asarray(y0, float)), self.atol, s.rtol,
+        self.memory = radau.make_memory(to_solver_layout(np.asarray(y0, float)), self.atol, self.rtol,
                                         inith, s.thet, s.fac1, s.fac2, s.quot1, s.quot2, s.min_step,
                                         s.maxsteps)
         self.memory.s[radau.S_T] = t0

@@ -15,25 +15,37 @@ from assimulo.solvers import Radau5DAE, Radau5ODE
 
 log = logging.getLogger(__name__)
 SOLVERS = ("radau_iia", "radau5dae", "radau5ode")
+# (rtol, atol of positions and tether length, atol of velocities) when a setting leaves them out:
+# Table 5.9 for Assimulo's Radau5; radau_iia, whose error estimate is that of RADAU5 on the
+# second-order form without Radau5DAE's control of the accelerations, needs 1000x / 10x tighter
+# to fly as close to the reference, which costs it little (scripts/benchmark.py).
+DEFAULT_TOLERANCES = {"radau_iia": (1e-6, 1.8e-3, 3e-5), "radau5dae": (1e-3, 1.8e-2, 3e-4),
+                      "radau5ode": (1e-3, 1.8e-2, 3e-4)}
 
 
 @dataclass(frozen=True)
 class SolverSettings:
     """Thesis Table 5.9, except quot1 = 0.99: with 1.0 Radau5 aborts with 'step size became too
-    small' at a step's end about once per 3000 steps. min_step is radau_iia's step floor."""
-    name: str = field(default="radau5dae", metadata={"choices": SOLVERS})
+    small' at a step's end about once per 3000 steps. Tolerances left None are the solver's
+    DEFAULT_TOLERANCES. min_step is radau_iia's step floor."""
+    name: str = field(default="radau_iia", metadata={"choices": SOLVERS})
     inith: float = field(default=0.003, metadata={"gt": 0.0})
     thet: float = 0.09
     fac1: float = 0.15
     fac2: float = 10.0
     quot1: float = 0.99
     quot2: float = 1.5
-    atol_position: float = field(default=1.8e-2, metadata={"gt": 0.0})
-    atol_velocity: float = field(default=3e-4, metadata={"gt": 0.0})
-    rtol: float = field(default=1e-3, metadata={"gt": 0.0})
+    atol_position: float | None = field(default=None, metadata={"gt": 0.0})
+    atol_velocity: float | None = field(default=None, metadata={"gt": 0.0})
+    rtol: float | None = field(default=None, metadata={"gt": 0.0})
     max_retries: int = field(default=3, metadata={"ge": 0})
     maxsteps: int = field(default=20000, metadata={"gt": 0})
     min_step: float = field(default=1e-9, metadata={"gt": 0.0})
+
+    def tolerances(self) -> tuple[float, float, float]:
+        """(rtol, atol_position, atol_velocity), the solver's defaults where None."""
+        given = (self.rtol, self.atol_position, self.atol_velocity)
+        return tuple(g if g is not None else d for g, d in zip(given, DEFAULT_TOLERANCES[self.name]))
 
 
 @dataclass
@@ -65,9 +77,10 @@ class Stepper:
     def __init__(self, rhs, residual, t0: float, y0: np.ndarray, settings: SolverSettings,
                  n_positions: int):
         self.rhs, self.residual, self.settings = rhs, residual, settings
-        atol = np.full(y0.shape, settings.atol_velocity)
-        atol[:n_positions] = settings.atol_position
-        atol[-2] = settings.atol_position      # tether length with the positions
+        self.rtol, atol_position, atol_velocity = settings.tolerances()
+        atol = np.full(y0.shape, atol_velocity)
+        atol[:n_positions] = atol_position
+        atol[-2] = atol_position               # tether length with the positions
         self.atol = atol
         self._start(t0, y0, settings.inith)
 
@@ -83,7 +96,7 @@ class Stepper:
         solver.verbosity = 50
         solver.inith, solver.thet, solver.fac1, solver.fac2 = inith, s.thet, s.fac1, s.fac2
         solver.quot1, solver.quot2 = s.quot1, s.quot2
-        solver.atol, solver.rtol, solver.maxsteps = self.atol, s.rtol, s.maxsteps
+        solver.atol, solver.rtol, solver.maxsteps = self.atol, self.rtol, s.maxsteps
         self.solver = solver
         self.t, self.y = t0, np.array(y0, dtype=float)
 

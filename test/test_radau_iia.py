@@ -1,0 +1,273 @@
+"""radau_iia (issue 8): the method's constants and order, the kite's Jacobian against finite
+differences, and the solver on the kite: agreement with Radau5ODE, persistence, abrupt inputs,
+a slack tether, and failure and recovery."""
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from kite_sim_ros.model.atmosphere import Environment
+from kite_sim_ros.model.dynamics import IN_BRAKE, IN_V_SET, make_workspace, state_derivative
+from kite_sim_ros.model.jacobian import (acceleration_jacobian_blocks, make_jacobian_workspace,
+                                         soft_force_jacobian, soft_forces)
+from kite_sim_ros.sim import radau_iia as radau
+from kite_sim_ros.sim.second_order import LinearOscillator, to_model_layout, to_solver_layout
+from kite_sim_ros.sim.simulator import Inputs, Simulator
+from kite_sim_ros.sim.solvers import SolverSettings
+
+DT = 0.02
+CASE_1 = Environment(v_ref=35.0, z_ref=6.0)
+TIGHT = dict(rtol=1e-8, atol_position=1e-8, atol_velocity=1e-8)
+
+
+# --- the method -----------------------------------------------------------------------------
+
+def radau_iia_matrix():
+    """A of the 3-stage Radau IIA: a_ij = ∫_0^{c_i} l_j, the Lagrange basis on the nodes."""
+    c = np.array([radau.C1, radau.C2, 1.0])
+    a = np.zeros((3, 3))
+    for j in range(3):
+        others = np.delete(c, j)
+        basis = np.poly1d(others, r=True) / np.prod(c[j] - others)
+        a[:, j] = [basis.integ()(ci) for ci in c]
+    return a
+
+
+def test_the_transformation_block_diagonalises_the_inverse_radau_matrix():
+    t = np.array([[radau.T11, radau.T12, radau.T13], [radau.T21, radau.T22, radau.T23],
+                  [radau.T31, radau.T32, radau.T33]])
+    ti = np.array([[radau.TI11, radau.TI12, radau.TI13], [radau.TI21, radau.TI22, radau.TI23],
+                   [radau.TI31, radau.TI32, radau.TI33]])
+    np.testing.assert_allclose(ti @ t, np.eye(3), atol=1e-14)
+    block = ti @ np.linalg.inv(radau_iia_matrix()) @ t
+    expected = np.array([[radau.U1, 0, 0], [0, radau.ALPH, -radau.BETA], [0, radau.BETA, radau.ALPH]])
+    np.testing.assert_allclose(block, expected, atol=1e-12)
+
+
+def fixed_step_errors(stiffness, damping, y0, t_end, steps):
+    """|y_N - y(t_end)| of each component after N fixed steps of Radau IIA, per N."""
+    n2 = stiffness.shape[0]
+    exact = expm(np.block([[np.zeros((n2, n2)), np.eye(n2)], [-stiffness, -damping]]) * t_end) @ y0
+    problem = LinearOscillator(stiffness, damping)
+    errors = []
+    for n in steps:
+        memory = radau.make_memory(y0, np.full(y0.shape, 1e-13), 1e-12, t_end / n, fixed_step=True)
+        for k in range(n):
+            assert radau.advance(problem, memory, (k + 1) * t_end / n) == radau.STATUS_OK
+        errors.append(np.abs(memory.y - exact))
+    return np.array(errors)
+
+
+@pytest.mark.parametrize("omega2,damping", [(4.0, 0.1), (1e8, 2e4)], ids=["non-stiff", "stiff"])
+def test_the_fixed_step_error_falls_at_order_five(omega2, damping):
+    # x1'' = -x1 drives x2 through a spring-damper: x2'' = -ω²(x2 - x1) - c(x2' - x1'). Stiff:
+    # ω = 1e4 critically damped, h|λ| = 150 .. 2500. A linear constant-coefficient problem moves
+    # every eigenmode by R(hλ): the slow ones with the classical order 2s - 1 = 5, the stiff ones
+    # damped by R(∞) = 0 (L-stability) as the exact flow damps them, so there is no reduction to
+    # the stage order 3 here (that needs time-dependent forcing or nonlinearity, HW IV.15).
+    stiffness = np.array([[1.0, 0.0], [-omega2, omega2]])
+    c = np.array([[0.0, 0.0], [-damping, damping]])
+    steps = [8, 16, 32, 64]
+    errors = fixed_step_errors(stiffness, c, np.array([1.0, 1.0, 0.0, 0.0]), 2.0, steps)
+    slopes = -np.diff(np.log(errors), axis=0) / np.log(2.0)   # halving h divides the error by 2^p
+    assert errors[-1].max() < 1e-9                     # far above roundoff: the slopes mean something
+    np.testing.assert_allclose(slopes, 5.0, atol=0.3)
+
+
+# --- the kite's Jacobian ----------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def flying():
+    sim = Simulator("ap2", environment=CASE_1)
+    for _ in range(25):
+        sim.step(DT)
+    return sim
+
+
+def random_state(sim, rng, slack_segment):
+    """The flying state with random velocities and link stretches, the winch running, and one
+    tether segment 5 % slack (its far particle moved towards its near one)."""
+    n_p = sim.n_particles
+    n3 = 3 * n_p
+    y = sim.stepper.y.copy()
+    y[:n3] += rng.normal(0.0, 1e-3, n3)
+    y[n3:2 * n3] += rng.normal(0.0, 3.0, n3)
+    y[-1] = rng.uniform(-2.0, 4.0)
+    pos = y[:n3].reshape(n_p, 3)
+    near = np.zeros(3) if slack_segment == 0 else pos[slack_segment - 1]
+    segment = y[2 * n3] / sim.n_segments
+    direction = pos[slack_segment] - near
+    pos[slack_segment] = near + 0.95 * segment * direction / np.linalg.norm(direction)
+    return y
+
+
+def segment_stretches(sim, y):
+    n3 = 3 * sim.n_particles
+    chain = np.vstack([np.zeros(3), y[:n3].reshape(-1, 3)[:sim.n_segments]])
+    return np.linalg.norm(np.diff(chain, axis=0), axis=1) - y[2 * n3] / sim.n_segments
+
+
+def central_jacobian(function, y, columns, h):
+    """Fourth-order central differences of function(y) over the given state indices."""
+    out = []
+    for k in columns:
+        def at(d):
+            z = y.copy()
+            z[k] += d
+            return function(z)
+        out.append((8.0 * (at(h) - at(-h)) - (at(2 * h) - at(-2 * h))) / (12.0 * h))
+    return np.array(out).T
+
+
+def column_relative_error(got, want, floor=0.0):
+    """max over columns of |got - want| / the column's largest |want|, that at least floor times
+    the matrix's largest entry."""
+    scale = np.maximum(np.abs(want).max(axis=0), floor * np.abs(want).max())
+    used = scale > 0
+    assert np.all(np.abs(got[:, ~used]) == 0.0)
+    return (np.abs(got - want).max(axis=0)[used] / scale[used]).max()
+
+
+@pytest.mark.parametrize("seed,braking", [(1, False), (2, True), (3, False)])
+def test_the_jacobian_equals_finite_differences(flying, seed, braking):
+    sim = flying
+    m, n_p = sim.model, sim.n_particles
+    n3, n2 = 3 * n_p, 3 * n_p + 1
+    inputs = sim._inputs.copy()
+    inputs[IN_V_SET], inputs[IN_BRAKE] = (0.0, 1.0) if braking else (2.5, 0.0)
+    y = random_state(sim, np.random.default_rng(seed), slack_segment=seed % sim.n_segments)
+    stretch = segment_stretches(sim, y)
+    assert (stretch < -0.01).any() and (stretch > 0.01).any()       # slack and taut, off the switch
+    w, jw = make_workspace(m.n_segments), make_jacobian_workspace(m.n_segments)
+    jx, jv = np.zeros((n2, n2)), np.zeros((n2, n2))
+    acceleration_jacobian_blocks(y, inputs, m, w, jw, jx, jv)
+
+    def accelerations(z):
+        yd = np.zeros_like(z)
+        state_derivative(z, inputs, m, make_workspace(m.n_segments), yd)
+        return np.concatenate([yd[n3:2 * n3], yd[-1:]])
+
+    x_columns, v_columns = list(range(n3)) + [2 * n3], list(range(n3, 2 * n3)) + [2 * n3 + 1]
+    fx = central_jacobian(accelerations, y, x_columns, 1e-5)
+    fv = central_jacobian(accelerations, y, v_columns, 1e-5)
+    assert column_relative_error(jx, fx) < 1e-6
+    assert column_relative_error(jv, fv) < 1e-6
+    # the winch row on its own scale (the springs dominate the columns it shares)
+    for got, want in ((jx, fx), (jv, fv)):
+        assert np.abs(got[n3] - want[n3]).max() <= 1e-6 * np.abs(want[n3]).max()
+    assert abs(jv[n3, n3]) > 0 and (braking or np.abs(jx[n3, :n3]).max() > 0)
+
+
+@pytest.mark.parametrize("seed", [4, 5])
+def test_the_coloured_differences_of_air_and_drag_forces_equal_plain_ones(flying, seed):
+    # the springs dominate every column of the full Jacobian; here the soft forces alone
+    sim = flying
+    m, n_p = sim.model, sim.n_particles
+    n3, n2, ko = 3 * n_p, 3 * n_p + 1, n_p - 6
+    y = random_state(sim, np.random.default_rng(seed), slack_segment=1)
+    inputs = sim._inputs.copy()
+    inputs[0] = math.radians(7.0)
+    w = make_workspace(m.n_segments)
+    state_derivative(y, inputs, m, w, np.zeros_like(y))
+    sx, sv = np.zeros((n2, n2)), np.zeros((n2, n2))
+    soft_force_jacobian(y, inputs, m, w.masses, make_jacobian_workspace(m.n_segments), sx, sv)
+
+    def soft_accelerations(z):
+        ws = make_workspace(m.n_segments)
+        soft_forces(z[:n3].reshape(n_p, 3), z[n3:2 * n3].reshape(n_p, 3), ko, inputs, m, ws)
+        return np.concatenate([(ws.forces / w.masses[:, None]).ravel(), [0.0]])
+
+    # A column a thousand times weaker than the strongest (m5's height moves the fin's force only
+    # through the wind shear, 1e-4 N/m on 1e3 N) is judged against a thousandth of the strongest:
+    # no difference quotient resolves it to 1e-6 of itself, roundoff being ε|F| / (h |∂F|)
+    # (the reference itself moves by 1e-5 of such a column between h = 1e-5 and 3e-5).
+    x_columns, v_columns = list(range(n3)) + [2 * n3], list(range(n3, 2 * n3)) + [2 * n3 + 1]
+    fx = central_jacobian(soft_accelerations, y, x_columns, 1e-5)
+    fv = central_jacobian(soft_accelerations, y, v_columns, 1e-5)
+    assert column_relative_error(sx, fx, floor=1e-3) < 1e-6
+    assert column_relative_error(sv, fv, floor=1e-3) < 1e-6
+    assert np.abs(sx[:3 * ko, 3 * ko:]).max() > 0          # the last segment's drag reaches tp(n-1)
+
+
+def test_the_layouts_are_inverse():
+    y = np.arange(6 * 11 + 2, dtype=float)
+    x = to_solver_layout(y)
+    assert x[33] == y[66] and x[-1] == y[67] and x[34] == y[33]
+    np.testing.assert_array_equal(to_model_layout(x), y)
+
+
+# --- on the kite ------------------------------------------------------------------------------
+
+def fly(settings, seconds, command=lambda t: Inputs(), environment=CASE_1):
+    sim = Simulator("ap2", environment=environment, solver=settings)
+    return sim, [sim.step(DT, command(sim.time)) for _ in range(int(round(seconds / DT)))]
+
+
+def test_at_tight_tolerance_it_flies_radau5odes_trajectory():
+    _, ours = fly(SolverSettings(name="radau_iia", **TIGHT), 1.0)
+    _, theirs = fly(SolverSettings(name="radau5ode", **TIGHT), 1.0)
+    deviation = max(np.abs(a.particle_positions - b.particle_positions).max()
+                    for a, b in zip(ours, theirs))
+    assert deviation < 1e-5
+
+
+def test_it_keeps_step_size_jacobian_and_factorisation_between_calls():
+    _, history = fly(SolverSettings(name="radau_iia"), 4.0)
+    steady = history[100:]                   # after the launch transient
+    assert not any(o.solver.failed or o.solver.retries for o in steady)
+    # one step spans the control step: h persists across calls, no remnant step at a call's end
+    assert np.mean([o.solver.steps for o in steady]) < 1.2
+    # the Jacobian and factorisations of one call serve the next ones
+    assert sum(o.solver.jacobians for o in steady) < 0.5 * len(steady)
+    assert sum(o.solver.factorisations for o in steady) < 0.5 * len(steady)
+
+
+def aileron_steps(t):
+    """Full aileron, reversed every 0.1 s."""
+    return Inputs(aileron=math.radians(30.0) * (1 if int(t / 0.1 + 1e-9) % 2 == 0 else -1))
+
+
+def test_abrupt_aileron_steps_neither_fail_nor_lose_accuracy():
+    _, history = fly(SolverSettings(name="radau_iia"), 2.0, aileron_steps)
+    _, reference = fly(SolverSettings(name="radau_iia", **TIGHT), 2.0, aileron_steps)
+    assert not any(o.solver.failed for o in history)
+    assert np.ptp([o.body_rates[0] for o in history]) > 1.0       # the steps do shake the kite
+    deviation = max(np.linalg.norm(a.position - b.position) for a, b in zip(history, reference))
+    assert deviation < 0.01
+
+
+def test_a_slack_tether_is_flown_through():
+    # almost no wind: the kite drops towards the winch and the tether folds
+    sim, history = fly(SolverSettings(name="radau_iia"), 2.0,
+                       environment=Environment(v_ref=2.0, z_ref=6.0))
+    slack = [o for o in history
+             if (np.linalg.norm(np.diff(o.tether_positions, axis=0), axis=1)
+                 < o.tether_length / sim.n_segments).any()]
+    assert len(slack) > 10
+    assert not any(o.solver.failed for o in history)
+    _, reference = fly(SolverSettings(name="radau_iia", **TIGHT), 2.0,
+                       environment=Environment(v_ref=2.0, z_ref=6.0))
+    assert np.linalg.norm(history[-1].position - reference[-1].position) < 0.01
+
+
+def test_a_step_floor_failure_is_reported_and_the_state_kept():
+    sim = Simulator("ap2", environment=CASE_1,
+                    solver=SolverSettings(name="radau_iia", min_step=0.05, max_retries=2))
+    before = sim.observation
+    o = sim.step(DT)
+    assert o.solver.failed and o.solver.retries == 2 and "min_step" in o.solver.message
+    assert o.time == before.time
+    np.testing.assert_array_equal(o.particle_positions, before.particle_positions)
+
+
+def test_a_broken_solver_state_is_mended_by_a_restart_from_the_last_good_state():
+    settings = SolverSettings(name="radau_iia")
+    sim, _ = fly(settings, 0.5)
+    twin, _ = fly(settings, 0.5)
+    sim.stepper.memory.cont[:] = np.nan      # starting values from which Newton cannot converge
+    broken = sim.step(DT)
+    assert broken.solver.retries == 1 and not broken.solver.failed
+    o = twin.step(DT)
+    assert broken.time == pytest.approx(o.time)
+    assert np.linalg.norm(broken.position - o.position) < 1e-3
