@@ -3,9 +3,10 @@
 
     python scripts/benchmark.py [--repeat N] [SECTION ...]
 
-Sections: particles (basin-hopping fit cold versus cached load); solvers (wall time per 20 ms
-step of AP2 with 6 tether segments in thesis case 1 and in a manoeuvre, per solver); recording
-(what writing every topic to an MCAP bag adds to a step).
+Sections: particles (basin-hopping fit cold versus cached load); solvers (per solver, AP2 with
+6 tether segments over 60 s of thesis case 1 and of a manoeuvre: wall time per 20 ms step, work
+per step, deviation from an rtol 1e-8 reference; then radau_iia's cost for 6..48 segments);
+recording (what writing every topic to an MCAP bag adds to a step).
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ import numpy as np
 
 from kite_sim_ros.io.kite_files import load_kite
 from kite_sim_ros.model.atmosphere import Environment
+from kite_sim_ros.model.tether import TetherParameters
 from kite_sim_ros.sim.particle_cache import load_particle_model
 from kite_sim_ros.sim.simulator import Inputs, Simulator
 from kite_sim_ros.sim.solvers import SOLVERS, SolverSettings
@@ -51,30 +53,119 @@ def _manoeuvre(t: float) -> Inputs:
                   elevator=math.radians(-2.0), winch_speed=2.0)
 
 
-def bench_solvers(repeat: int, seconds: float = 20.0, dt: float = 0.02) -> None:
+FLIGHTS = (("case 1", lambda t: Inputs()), ("manoeuvre", _manoeuvre))
+TIGHT = dict(rtol=1e-8, atol_position=1e-8, atol_velocity=1e-8)
+WING_TIP = 2          # m2, the right wing's particle
+
+
+def _fly(settings: SolverSettings, command, seconds: float, dt: float, segments: int = 6):
+    """Fly from the start; per step the solver's and the whole step's wall time, the work, the
+    kite cg and the wing-tip particle."""
+    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=settings,
+                    tether=TetherParameters(segments=segments))
+    rows = []
+    for _ in range(int(round(seconds / dt))):
+        t0 = time.perf_counter()
+        o = sim.step(dt, command(sim.time))
+        wall = time.perf_counter() - t0
+        s = o.solver
+        rows.append((s.wall_time, wall, s.residual_evaluations, s.jacobians, s.factorisations,
+                     s.steps, s.retries, s.failed, *o.cg_position, *o.kite_positions[WING_TIP]))
+    return np.array(rows)
+
+
+def _deviation(run, reference, columns):
+    return 1000.0 * np.linalg.norm(run[:, columns] - reference[:, columns], axis=1).max()
+
+
+def bench_solvers(repeat: int, seconds: float = 60.0, dt: float = 0.02) -> None:
     print(f"Solvers: AP2, 6 tether segments, v_ref 35 m/s (thesis case 1), {seconds:g} s at "
-          f"{1 / dt:g} Hz, after a 1 s warm-up")
-    print(f"{'solver':<11}{'flight':<11}{'mean ms':>9}{'p95 ms':>9}{'max ms':>9}{'res/step':>10}"
-          f"{'RTF':>7}{'retries':>9}{'failed':>8}")
-    for name in SOLVERS:
-        for flight, command in (("case 1", lambda t: Inputs()), ("manoeuvre", _manoeuvre)):
-            sim = Simulator("ap2", environment=Environment(v_ref=35.0),
-                            solver=SolverSettings(name=name))
-            for _ in range(int(1.0 / dt)):
-                sim.step(dt, command(sim.time))
-            walls, evaluations, retries, failed = [], [], 0, 0
-            for _ in range(int(seconds / dt)):
-                o = sim.step(dt, command(sim.time))
-                walls.append(o.solver.wall_time)
-                evaluations.append(o.solver.residual_evaluations)
-                retries += o.solver.retries
-                failed += o.solver.failed
-            walls = np.array(walls) * 1000.0
-            rtf = dt * 1000.0 / walls.mean()
-            print(f"{name:<11}{flight:<11}{walls.mean():>9.2f}{np.percentile(walls, 95):>9.2f}"
-                  f"{walls.max():>9.2f}{np.mean(evaluations):>10.0f}{rtf:>7.1f}{retries:>9d}"
-                  f"{failed:>8d}")
-    print("(RTF: real-time factor, simulated time / wall time of the solver call)")
+          f"{1 / dt:g} Hz from the start; every solver with its default tolerances")
+    for name in SOLVERS:                      # compile and warm the caches outside the timing
+        Simulator("ap2", solver=SolverSettings(name=name)).step(dt)
+    references, cg, tip = {}, slice(8, 11), slice(11, 14)
+    for flight, command in FLIGHTS:
+        references[flight] = _fly(SolverSettings(name="radau_iia", **TIGHT), command, seconds, dt)
+    check = {f: _fly(SolverSettings(name="radau5ode", **TIGHT), c, 10.0, dt) for f, c in FLIGHTS}
+    print("reference: radau_iia at rtol = atol = 1e-8; against radau5ode at 1e-8 over 10 s it "
+          "deviates " + ", ".join(f"{_deviation(check[f], references[f][:len(check[f])], cg):.4f} mm"
+                                  f" ({f})" for f, _ in FLIGHTS))
+    header = (f"{'solver':<11}{'flight':<11}{'mean ms':>8}{'p95 ms':>8}{'max ms':>8}{'RTF':>7}"
+              f"{'x DAE':>7}{'res/st':>7}{'jac/st':>7}{'LU/st':>7}{'steps':>7}{'retry':>6}"
+              f"{'fail':>5}{'cg mm':>9}{'tip mm':>9}{'RTF sim':>8}")
+    print(header)
+    dae_mean = {}
+    for name in sorted(SOLVERS, key=lambda n: n != "radau5dae"):
+        for flight, command in FLIGHTS:
+            run = _fly(SolverSettings(name=name), command, seconds, dt)
+            walls = run[:, 0] * 1000.0
+            if name == "radau5dae":
+                dae_mean[flight] = walls.mean()
+            reference = references[flight]
+            print(f"{name:<11}{flight:<11}{walls.mean():>8.3f}{np.percentile(walls, 95):>8.3f}"
+                  f"{walls.max():>8.2f}{dt * 1000.0 / walls.mean():>7.0f}"
+                  f"{dae_mean[flight] / walls.mean():>7.1f}{run[:, 2].mean():>7.1f}"
+                  f"{run[:, 3].mean():>7.2f}{run[:, 4].mean():>7.2f}{run[:, 5].mean():>7.2f}"
+                  f"{int(run[:, 6].sum()):>6d}{int(run[:, 7].sum()):>5d}"
+                  f"{_deviation(run, reference, cg):>9.2f}{_deviation(run, reference, tip):>9.2f}"
+                  f"{dt / run[:, 1].mean():>8.0f}")
+    print("(RTF: simulated time / wall time of the solver call; x DAE: speed-up against radau5dae "
+          "in this run;\n res/st, jac/st, LU/st, steps: residual evaluations (radau5dae and "
+          "radau5ode: with their finite-\n difference Jacobians'), Jacobians, LU factorisations and "
+          "solver steps per 20 ms step; cg, tip: maximum\n deviation of the kite cg and of m2 from "
+          "the reference; RTF sim: the same for the whole Simulator.step)")
+    bench_scaling(dt)
+
+
+def bench_scaling(dt: float = 0.02, seconds: float = 10.0) -> None:
+    print(f"\nradau_iia against tether segments: case 1, {seconds:g} s from the start")
+    print(f"{'segments':>8}{'states':>8}{'mean ms':>9}{'RTF':>7}{'res/st':>8}{'jac/st':>8}"
+          f"{'LU/st':>7}{'jac ms':>8}{'LU ms':>7}")
+    costs = []
+    for n in (6, 12, 24, 48):
+        Simulator("ap2", tether=TetherParameters(segments=n)).step(dt)       # warm
+        run = _fly(SolverSettings(name="radau_iia"), FLIGHTS[0][1], seconds, dt, segments=n)
+        jac_ms, lu_ms = _jacobian_and_factorisation_ms(n)
+        mean = run[:, 0].mean() * 1000.0
+        costs.append(mean)
+        print(f"{n:>8}{6 * (n - 1 + 6) + 2:>8}{mean:>9.3f}{dt * 1000.0 / mean:>7.0f}"
+              f"{run[:, 2].mean():>8.1f}{run[:, 3].mean():>8.2f}{run[:, 4].mean():>7.2f}"
+              f"{jac_ms:>8.3f}{lu_ms:>7.3f}")
+    exponent = np.polyfit(np.log([6, 12, 24, 48]), np.log(costs), 1)[0]
+    tail = np.polyfit(np.log([12, 24, 48]), np.log(costs[1:]), 1)[0]
+    print(f"cost ~ segments^{exponent:.2f} (fit over 6..48; {tail:.2f} over 12..48)")
+
+
+def _jacobian_and_factorisation_ms(segments: int, repeat: int = 50):
+    """Wall time of one Jacobian and of one factorisation pair at a flying state."""
+    from numba import njit
+
+    from kite_sim_ros.sim import radau_iia as radau
+    from kite_sim_ros.sim.second_order import acceleration_jacobian
+
+    @njit
+    def jacobian(problem, x, v, jx, jv):
+        acceleration_jacobian(problem, x, v, jx, jv)
+
+    sim = Simulator("ap2", environment=Environment(v_ref=35.0),
+                    tether=TetherParameters(segments=segments))
+    for _ in range(25):
+        sim.step(0.02)
+    memory, problem = sim.stepper.memory, sim.stepper.problem
+    n2 = memory.y.shape[0] // 2
+    x, v = memory.y[:n2].copy(), memory.y[n2:].copy()
+    timing = _time_compiled(lambda: jacobian(problem, x, v, memory.jx, memory.jv), repeat)
+    h = memory.s[radau.S_HFACT]
+    factor = _time_compiled(lambda: radau.factorise(memory, h), repeat)
+    return timing * 1000.0, factor * 1000.0
+
+
+def _time_compiled(call, repeat):
+    call()
+    t0 = time.perf_counter()
+    for _ in range(repeat):
+        call()
+    return (time.perf_counter() - t0) / repeat
 
 
 def bench_recording(repeat: int, steps: int = 500, dt: float = 0.02) -> None:
