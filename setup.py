@@ -59,6 +59,7 @@ setup(
             "kite_teleop = kite_sim_ros.ros.teleop_node:main",
             "kite_joy = kite_sim_ros.ros.joy_node:main",
             "kite_keyboard = kite_sim_ros.ros.keyboard_node:main",
+            "kite_autopilot = kite_sim_ros.ros.autopilot_node:main",
         ],
     },
 )

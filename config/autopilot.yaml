@@ -18,14 +18,25 @@ power:                           # figures of eight around 27 deg elevation, +-3
   pattern: {elevation_deg: 27.0, azimuth_deg: 30.0, turn_azimuth_deg: 25.0, turn_done_deg: 45.0}
   alpha_deg: 5.0
   winch: {mode: controller}      # v = k sqrt(F) between f_low and f_high
+  force_alpha_gain: 5.0          # deg of alpha less per kN above f_high (more per kN below f_low)
+  alpha_min_deg: -3.0
+  alpha_max_deg: 9.0
 transition:                      # out of the power zone: up towards the reel-in pattern
   pattern: {elevation_deg: 50.0, azimuth_deg: 25.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0}
   alpha_deg: 3.0
   winch: {mode: controller}
+  force_alpha_gain: 5.0
+  alpha_min_deg: -3.0
+  alpha_max_deg: 9.0
 reel_in:                         # depowered, high in the window; the lower force controller reels in
-  pattern: {elevation_deg: 55.0, azimuth_deg: 20.0, turn_azimuth_deg: 15.0, turn_done_deg: 45.0}
+  pattern: {elevation_deg: 60.0, azimuth_deg: 15.0, turn_azimuth_deg: 10.0, turn_done_deg: 45.0}
   alpha_deg: 0.0
-  winch: {mode: controller}
+  # at half the thesis' f_low: reel-in at 300 N took 123 s per cycle and 13 % of the reel-out
+  # energy, at 600 N 157 s and 20 % (pumping_cycles.yaml)
+  winch: {mode: controller, f_low: 300.0}
+  force_alpha_gain: 5.0
+  alpha_min_deg: -3.0
+  alpha_max_deg: 9.0
 park:                            # a holding pattern with the drum held
   pattern: {elevation_deg: 45.0, azimuth_deg: 25.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0}
   alpha_deg: 3.0

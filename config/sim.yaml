@@ -3,6 +3,8 @@
 /**/kite_sim:
   ros__parameters:
     kite: ap2                   # a name under config/kites or a path
+    scenario: ""                # a kite_run scenario: its kite, wind, tether, start, rate and solver
+                                # replace the parameters below (the autopilot's scenarios, too)
     rate_hz: 50.0
     time_mode: realtime         # realtime (wall-paced) | fast (as fast as it can) | lockstep (one step
                                 # per controller answer); fast and lockstep publish /clock

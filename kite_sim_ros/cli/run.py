@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..analysis.cycles import cycle_table
 from ..io.schema import ConfigError
 from ..sim.runner import run_scenario
 from ..sim.scenario import load_scenario
@@ -17,7 +18,8 @@ ROWS = [("sim_time", "sim time", "s", "{:.2f}"), ("wall_time", "wall time", "s",
         ("tether_reeled_out", "tether reeled out", "m", "{:.1f}"),
         ("airspeed_min", "airspeed min", "m/s", "{:.1f}"), ("airspeed_max", "airspeed max", "m/s", "{:.1f}"),
         ("alpha_min_deg", "alpha min", "deg", "{:.1f}"), ("alpha_max_deg", "alpha max", "deg", "{:.1f}"),
-        ("beta_min_deg", "beta min", "deg", "{:.1f}"), ("beta_max_deg", "beta max", "deg", "{:.1f}")]
+        ("beta_min_deg", "beta min", "deg", "{:.1f}"), ("beta_max_deg", "beta max", "deg", "{:.1f}"),
+        ("force_min", "tether force min", "N", "{:.0f}"), ("force_max", "tether force max", "N", "{:.0f}")]
 
 
 def format_summary(summary: dict) -> str:
@@ -29,6 +31,11 @@ def format_summary(summary: dict) -> str:
         lines.append(f"  crashed: {summary['crash_particle']} reached the ground")
     if summary["solver_failures"]:
         lines.append(f"  solver failures: {summary['solver_failures']}")
+    if "figures_of_eight" in summary:
+        lines.append(f"  {'figures of eight':<20}{summary['figures_of_eight']:>10.1f}")
+    if summary.get("cycles"):
+        lines.append("  pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)")
+        lines.extend("  " + line for line in cycle_table(summary["cycles"]).splitlines())
     return "\n".join(lines)
 
 

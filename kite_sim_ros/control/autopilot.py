@@ -35,9 +35,16 @@ class WinchSetPoint:
 
 @dataclass(frozen=True)
 class PhaseSettings:
+    """A phase's pattern, angle of attack and winch. The angle of attack also gives way to the
+    tether force: `force_alpha_gain` degrees less per kN above the winch controller's f_high
+    and more per kN below its f_low (a kite depowers faster than a winch can reel), within
+    [alpha_min_deg, alpha_max_deg]."""
     pattern: FigureEightSettings = FigureEightSettings()
     alpha_deg: float = field(default=5.0, metadata={"ge": -10.0, "le": 15.0})
-    winch: WinchSetPoint = WinchSetPoint(speed=0.0)
+    winch: WinchSetPoint = WinchSetPoint()
+    force_alpha_gain: float = field(default=0.0, metadata={"ge": 0.0})    # deg per kN
+    alpha_min_deg: float = field(default=-3.0, metadata={"ge": -10.0, "le": 15.0})
+    alpha_max_deg: float = field(default=9.0, metadata={"ge": -10.0, "le": 15.0})
 
 
 @dataclass(frozen=True)
@@ -53,13 +60,13 @@ class CycleSettings:
 class AutopilotSettings:
     start: str = field(default="power", metadata={"choices": PHASES})
     gains: FlightPathGains = FlightPathGains()
-    power: PhaseSettings = PhaseSettings()
+    power: PhaseSettings = PhaseSettings(force_alpha_gain=5.0)
     transition: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=50.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
-        alpha_deg=3.0)
+        alpha_deg=3.0, force_alpha_gain=5.0)
     reel_in: PhaseSettings = PhaseSettings(
-        FigureEightSettings(elevation_deg=55.0, azimuth_deg=20.0, turn_azimuth_deg=15.0),
-        alpha_deg=0.0)
+        FigureEightSettings(elevation_deg=60.0, azimuth_deg=15.0, turn_azimuth_deg=10.0),
+        alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0), force_alpha_gain=5.0)
     park: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=45.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
         alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0))
@@ -116,7 +123,7 @@ class Autopilot:
         settings = self._phase_settings(phase)
         planner = self.planner if phase == self.phase else self._planner_for(phase)
         guidance = planner.calc_output(state)
-        c = self.flight.calc_output(state, guidance.course, math.radians(settings.alpha_deg), dt,
+        c = self.flight.calc_output(state, guidance.course, self._alpha_set(settings, state), dt,
                                     guidance.turn)
         w = settings.winch
         if w.mode == "speed":
@@ -127,6 +134,16 @@ class Autopilot:
             speed, force = self._winch_controller(state).calc_output(
                 state.tether_force, state.reel_out_speed, w.f_low, w.f_high), None
         return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase)
+
+    def _alpha_set(self, settings: PhaseSettings, state: KiteState) -> float:
+        """The angle-of-attack set point (rad): the phase's, less above f_high, more below f_low."""
+        w, c = settings.winch, self.settings.winch_control
+        f_low = w.f_low if w.f_low is not None else c.f_low
+        f_high = w.f_high if w.f_high is not None else c.f_high
+        force = state.tether_force
+        shift = settings.force_alpha_gain * (max(0.0, f_low - force) - max(0.0, force - f_high)) / 1000.0
+        alpha = min(max(settings.alpha_deg + shift, settings.alpha_min_deg), settings.alpha_max_deg)
+        return math.radians(alpha)
 
     def _winch_controller(self, state: KiteState) -> WinchController:
         """The winch controller, starting bumplessly from the drum's speed when it takes over."""
@@ -147,7 +164,7 @@ class Autopilot:
         settings = self._phase_settings(phase)
         guidance = self.planner.calc_output(state)
         self.planner.update(state)
-        self.flight.update(state, guidance.course, math.radians(settings.alpha_deg), dt, guidance.turn)
+        self.flight.update(state, guidance.course, self._alpha_set(settings, state), dt, guidance.turn)
         w = settings.winch
         if w.mode == "controller":
             self.winch = self._winch_controller(state)

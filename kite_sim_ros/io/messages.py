@@ -37,6 +37,10 @@ TELEMETRY = ("airspeed", "angle_of_attack", "sideslip", "lift_coefficient", "dra
 MASS_TELEMETRY = ("Ixx", "Iyy", "Izz", "Ixz", "cg_x", "cg_y", "cg_z")
 TOPIC_TYPES.update({f"telemetry/{name}": FLOAT64 for name in TELEMETRY + MASS_TELEMETRY})
 SURFACE_JOINTS = ("aileron", "elevator", "rudder")
+# published by kite_autopilot (and recorded by kite_run when the autopilot flies)
+STRING = "std_msgs/msg/String"
+AUTOPILOT_STATE_TOPIC = "autopilot/state"
+AUTOPILOT_TOPICS = {AUTOPILOT_STATE_TOPIC: STRING}
 
 
 def stamp(t: float) -> dict:

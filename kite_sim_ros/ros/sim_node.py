@@ -21,7 +21,8 @@ from ..io.recorder import BagRecorder, ThreadedRecorder
 from ..io.schema import ConfigError, build
 from ..model.atmosphere import Environment
 from ..sim.initial_state import InitialState
-from ..sim.scenario import TetherSpec
+from ..sim.runner import build as build_scenario
+from ..sim.scenario import TetherSpec, load_scenario
 from ..sim.simulator import Inputs, Simulator
 from ..sim.solvers import SolverSettings
 from .commands import CommandState, Failsafe
@@ -31,7 +32,7 @@ from .spin import spin_node
 
 TIME_MODES = ("realtime", "fast", "lockstep")
 PARAMETERS = {   # name: default (ROS parameters are flat; dots group them in config/sim.yaml)
-    "kite": "ap2", "rate_hz": 50.0, "time_mode": "realtime", "command_timeout": 0.25,
+    "kite": "ap2", "scenario": "", "rate_hz": 50.0, "time_mode": "realtime", "command_timeout": 0.25,
     "failsafe.surfaces": "neutral", "failsafe.winch": "stop", "record": "", "solver": "radau_iia",
     "environment.v_ref": 6.92, "environment.z_ref": 6.0, "environment.profile": "fitted",
     "tether.segments": 6, "tether.length": 150.0, "tether.diameter": 0.004, "free_flight": False,
@@ -70,13 +71,18 @@ class KiteSimNode(Node):
             raise
         self.dt, self.mode = 1.0 / p["rate_hz"], p["time_mode"]
         start = time.perf_counter()
-        self.sim = Simulator(p["kite"], environment=environment,
-                             tether=tether.parameters() if tether else None, initial=initial,
-                             solver=solver)
+        if p["scenario"]:        # kite, wind, tether, start and solver of a kite_run scenario
+            scenario = load_scenario(p["scenario"])
+            self.sim, _ = build_scenario(scenario)
+            self.dt, solver = 1.0 / scenario.rate_hz, scenario.solver
+        else:
+            self.sim = Simulator(p["kite"], environment=environment,
+                                 tether=tether.parameters() if tether else None, initial=initial,
+                                 solver=solver)
         self.sim.step(self.dt)            # compile and warm the whole step before real time
         self.sim.reset()
         self.get_logger().info(f"{self.sim.kite.name} ready in {time.perf_counter() - start:.2f} s "
-                               f"({self.mode}, {p['rate_hz']:g} Hz, {solver.name})")
+                               f"({self.mode}, {1.0 / self.dt:g} Hz, {solver.name})")
         self.commands = CommandState(self.sim.limits, p["command_timeout"], failsafe)
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         commands = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)

@@ -8,11 +8,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.cycles import cycle_statistics
+from ..control.autopilot import Autopilot
+from ..control.kite_state import KiteState
 from ..control.schedule import ControlRow, ControlSchedule
+from ..io.messages import AUTOPILOT_STATE_TOPIC, STRING
 from ..io.recorder import BagRecorder
 from ..model.dynamics import wind_velocity
 from .scenario import Scenario
-from .simulator import Simulator
+from .simulator import Inputs, Simulator
 from .trim import glide_trim
 
 
@@ -43,17 +47,27 @@ class FlightStatistics:
     def __init__(self, first):
         self.start_length = first.tether_length
         self.powers, self.speeds, self.alphas, self.betas = [], [], [], []
+        self.times, self.forces, self.lengths, self.reel_speeds, self.phases = [], [], [], [], []
         self.failures = self.retries = 0
         self.last = first
 
-    def add(self, o) -> None:
+    def add(self, o, phase: str = "") -> None:
         self.powers.append(o.power)
         self.speeds.append(o.airspeed)
         self.alphas.append(o.angle_of_attack)
         self.betas.append(o.sideslip)
+        self.times.append(o.time)
+        self.forces.append(o.tether_force_ground)
+        self.lengths.append(o.tether_length)
+        self.reel_speeds.append(o.reel_out_speed)
+        self.phases.append(phase)
         self.failures += o.solver.failed
         self.retries += o.solver.retries
         self.last = o
+
+    def cycles(self) -> list[dict]:
+        return cycle_statistics(self.times, self.phases, self.powers, self.forces, self.lengths,
+                                self.reel_speeds, self.speeds)
 
     def summary(self, wall_time: float) -> dict:
         o = self.last
@@ -68,7 +82,17 @@ class FlightStatistics:
             "beta_min_deg": float(deg(np.min(self.betas))), "beta_max_deg": float(deg(np.max(self.betas))),
             "crashed": o.crashed, "crash_particle": o.crash_particle,
             "solver_failures": int(self.failures), "solver_retries": int(self.retries),
+            "force_min": float(np.min(self.forces)), "force_max": float(np.max(self.forces)),
         }
+
+
+def autopilot_inputs(autopilot: Autopilot, observation, dt: float) -> tuple[Inputs, str]:
+    """The autopilot's commands for the next step (its state committed) and its phase."""
+    state = KiteState.from_observation(observation)
+    out = autopilot.calc_output(state, dt)
+    autopilot.update(state, dt)
+    return Inputs(aileron=out.aileron, elevator=out.elevator, rudder=out.rudder,
+                  winch_speed=out.winch_speed, winch_force=out.winch_force), out.phase
 
 
 def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | None = None,
@@ -76,6 +100,7 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     """Fly the scenario; record it into the bag folder `out` (None: no bag); return the summary.
     `progress(t)` is called after every step."""
     sim, schedule = build(scenario)
+    autopilot = Autopilot(scenario.autopilot) if scenario.autopilot is not None else None
     dt = 1.0 / scenario.rate_hz
     steps = int(round((duration or scenario.duration) / dt))
     recorder = None
@@ -87,10 +112,17 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     start = time.perf_counter()
     try:
         for _ in range(steps):
-            o = sim.step(dt, schedule.inputs_at(sim.time))
-            stats.add(o)
+            phase = ""
+            if autopilot is None:
+                inputs = schedule.inputs_at(sim.time)
+            else:
+                inputs, phase = autopilot_inputs(autopilot, sim.observation, dt)
+            o = sim.step(dt, inputs)
+            stats.add(o, phase)
             if recorder is not None:
                 recorder.write_observation(o)
+                if autopilot is not None:
+                    recorder.write(AUTOPILOT_STATE_TOPIC, STRING, {"data": phase}, o.time)
             if progress is not None:
                 progress(o.time)
             if o.crashed or (recorder is not None and recorder.stop_requested):
@@ -99,5 +131,8 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
         if recorder is not None:
             recorder.close()
     summary = stats.summary(time.perf_counter() - start)
+    if autopilot is not None:
+        summary["cycles"] = stats.cycles()
+        summary["figures_of_eight"] = autopilot.figures
     summary["stopped_by_signal"] = int(recorder.stop_requested) if recorder is not None else 0
     return summary

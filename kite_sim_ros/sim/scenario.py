@@ -9,7 +9,7 @@ from ..control.autopilot import AutopilotSettings
 from ..control.schedule import ControlRow
 from ..io.autopilot_file import load_autopilot
 from ..io.kite_files import read_yaml
-from ..io.messages import TOPIC_TYPES
+from ..io.messages import AUTOPILOT_TOPICS, TOPIC_TYPES
 from ..io.schema import ConfigError, build
 from ..model.atmosphere import Environment
 from ..model.tether import TetherParameters
@@ -118,7 +118,7 @@ def load_scenario(name_or_path) -> Scenario:
             if value is not None and not math.isfinite(value):
                 raise ConfigError(path, f"controls[{k}].{key}", "must be finite")
     if isinstance(scenario.record, tuple):
-        unknown = sorted(set(scenario.record) - set(TOPIC_TYPES))
+        unknown = sorted(set(scenario.record) - set(TOPIC_TYPES) - set(AUTOPILOT_TOPICS))
         if unknown:
             raise ConfigError(path, "record", f"unknown topic {unknown[0]} (known: all, "
                               + ", ".join(TOPIC_TYPES) + ")")

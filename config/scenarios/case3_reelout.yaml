@@ -1,0 +1,12 @@
+# Thesis §7.2 case 3: the AP2 reeling out from 150 m while flying figures of eight, v_ref 8.9 m/s
+# at 6 m, about 90 s (the thesis' pilot flew it by hand: mean 9.8 kW). Here the autopilot flies
+# it: figures of eight around 27 deg elevation, the winch controller on v = k sqrt(F).
+kite: ap2
+description: thesis case 3, reel-out with figures of eight, v_ref 8.9 m/s
+duration: 90.0
+rate_hz: 50
+environment: {v_ref: 8.9, z_ref: 6.0, profile: fitted}
+tether: {segments: 6, diameter: 0.004, length: 150.0}
+initial: {elevation_deg: 27.0, azimuth_deg: 0.0, course_deg: 90.0, speed: 30.0, angle_of_attack_deg: 5.0}
+autopilot: autopilot
+record: all
