@@ -29,3 +29,4 @@
     # only commands the surfaces sets [surfaces]. Silent for `timeout` s of wall time: step anyway.
     lockstep.wait_for: [surfaces, winch]
     lockstep.timeout: 1.0
+    lockstep.resend: 0.25       # s: while waiting, the step's messages again (not recorded twice)

@@ -121,3 +121,11 @@ def test_lockstep_settings_refuse_unknown_topics():
     from kite_sim_ros.io.schema import ConfigError, build
     with pytest.raises(ConfigError, match=r"lockstep.wait_for\[1\]: must be one of"):
         build(LockstepSettings, {"wait_for": ["surfaces", "flaps"]}, "kite_sim parameters", "lockstep")
+
+
+def test_lockstep_asks_again_while_it_waits_but_not_after_an_answer():
+    lock = Lockstep(LockstepSettings(timeout=5.0, resend=0.25), now=0.0)
+    assert not lock.resend_due(0.2) and lock.resend_due(0.26) and not lock.resend_due(0.3)
+    assert lock.resend_due(0.52) and lock.resent == 2
+    lock.stepped(20_000_000, now=0.6)
+    assert not lock.resend_due(0.8)

@@ -223,24 +223,26 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
 
 def test_lockstep_advances_exactly_one_step_per_answer():
     h = Harness("time_mode:=lockstep", "lockstep.timeout:=30.0", domain=DOMAIN + 60)
+
+    def steps():        # the distinct times published (it asks again while it waits)
+        return sorted({_seconds(m.header.stamp) for _, m in h.odom})
     try:
         h.wait_for_odom()
         h.spin(1.0)
-        assert len(h.odom) == 1                      # nobody answered: it waits
-        times = [_seconds(h.odom[-1][1].header.stamp)]
-        for _ in range(10):
-            count = len(h.odom)
-            h.command(0.02, stamp=h.odom[-1][1].header.stamp, winch=False)
+        assert steps() == [0.0] and len(h.odom) >= 3          # nobody answered: it waits, asking
+        for k in range(10):
+            now = h.odom[-1][1].header.stamp
+            h.command(0.02, stamp=now, winch=False)
             h.spin(0.3)
-            assert len(h.odom) == count              # the winch has not answered yet
-            h.command(0.02, stamp=h.odom[-1][1].header.stamp)
+            assert len(steps()) == k + 1                      # the winch has not answered yet
+            h.command(0.02, stamp=now)
             h.spin(0.3)
-            assert len(h.odom) == count + 1
-            times.append(_seconds(h.odom[-1][1].header.stamp))
+            assert len(steps()) == k + 2
+        times = steps()
         assert all(b - a == pytest.approx(0.02, abs=1e-9) for a, b in zip(times, times[1:]))
-        h.command(0.02, stamp=h.odom[-2][1].header.stamp)   # an answer to an old step: no step
+        h.command(0.02, stamp=h.odom[0][1].header.stamp)   # an answer to an old step: no step
         h.spin(0.5)
-        assert _seconds(h.odom[-1][1].header.stamp) == times[-1]
+        assert steps() == times
     finally:
         h.close()
 

@@ -88,6 +88,7 @@ class KiteAutopilotNode(Node):
         self.state_pub = self.create_publisher(String, AUTOPILOT_STATE_TOPIC, 10)
         self.sync = StampSync(SYNCED)
         self.last_time = None
+        self.last_answer = None
         self.create_subscription(Odometry, "odom", lambda m: self._on("odom", m), 10)
         self.create_subscription(Vector3Stamped, "wind", lambda m: self._on("wind", m), 10)
         self.create_subscription(JointState, "winch/state", lambda m: self._on("winch", m), 10)
@@ -106,9 +107,16 @@ class KiteAutopilotNode(Node):
         if not (winch.position and winch.velocity and winch.effort):
             return
         state = kite_state(step["odom"], step["wind"], winch)
+        if self.last_time is not None and state.time == self.last_time and self.last_answer:
+            for publisher, msg in zip((self.surfaces_pub, self.winch_pub), self.last_answer):
+                publisher.publish(msg)            # asked again (lockstep): the same answer
+            return
+        if self.last_time is not None and state.time < self.last_time:
+            self.autopilot = Autopilot(self.autopilot.settings)   # kite_sim was reset: so are we
+            self.last_time = None
         # the step of the messages; before the second one, the node's nominal rate
         dt = (state.time - self.last_time) if self.last_time is not None else 1.0 / self.rate_hz
-        if not 0.0 < dt < 1.0:                          # a reset, or a pause: start afresh
+        if not 0.0 < dt < 1.0:                          # a pause: go on at the nominal step
             dt = 1.0 / self.rate_hz
         self.last_time = state.time
         out = self.autopilot.calc_output(state, dt)
@@ -118,6 +126,7 @@ class KiteAutopilotNode(Node):
                                 step["odom"].header.stamp)
         self.surfaces_pub.publish(s)
         self.winch_pub.publish(w)
+        self.last_answer = (s, w)
         self.state_pub.publish(String(data=out.phase))
 
     def _request(self, response, phase):

@@ -17,6 +17,8 @@ class LockstepSettings:
     # lists only them; with both, a winch set point applies in the same step as the surfaces'
     wait_for: tuple[str, ...] = field(default=COMMAND_TOPICS, metadata={"choices": COMMAND_TOPICS})
     timeout: float = field(default=1.0, metadata={"gt": 0.0})     # s of wall time
+    # while waiting, the step's messages again every `resend` s (answers are best effort)
+    resend: float = field(default=0.25, metadata={"gt": 0.0})
 
 
 class Lockstep:
@@ -25,7 +27,8 @@ class Lockstep:
         self.stamps = dict.fromkeys(settings.wait_for, -1)
         self.step_time_ns = 0           # the simulation time last published
         self.waiting_since = now        # wall time the wait for that step began
-        self.timeouts = 0
+        self.last_sent = now
+        self.timeouts = self.resent = 0
 
     def heard(self, topic: str, stamp_ns: int) -> None:
         """A command accepted on `topic` with this header stamp."""
@@ -45,6 +48,14 @@ class Lockstep:
             return True
         return False
 
+    def resend_due(self, now: float) -> bool:
+        """Waiting for longer than `resend` since the step's messages went out (counted)."""
+        if now - self.last_sent >= self.settings.resend:
+            self.last_sent = now
+            self.resent += 1
+            return True
+        return False
+
     def stepped(self, time_ns: int, now: float) -> None:
         """The node stepped to time_ns and published it; wait for the answers to that."""
-        self.step_time_ns, self.waiting_since = time_ns, now
+        self.step_time_ns, self.waiting_since, self.last_sent = time_ns, now, now

@@ -38,6 +38,7 @@ PARAMETERS = {   # name: default (ROS parameters are flat; dots group them in co
     "tether.segments": 6, "tether.length": 150.0, "tether.diameter": 0.004, "free_flight": False,
     "initial.elevation_deg": 60.0, "initial.azimuth_deg": 0.0, "initial.pitch_deg": 0.0,
     "initial.height": 200.0, "lockstep.wait_for": ["surfaces", "winch"], "lockstep.timeout": 1.0,
+    "lockstep.resend": 0.25,
 }
 
 
@@ -153,9 +154,15 @@ class KiteSimNode(Node):
 
     def _on_lockstep_timer(self):
         now = time.monotonic()
-        if not self.paused and self.lockstep.due(now):
+        if self.paused:
+            return
+        if self.lockstep.due(now):
             self._step(now)
             self.lockstep.stepped(_nanoseconds(self.sim.time), time.monotonic())
+        elif self.lockstep.resend_due(now):
+            # an answer (best effort) or the question got lost, or a controller joined late:
+            # ask again; the bag records each step once
+            self._publish(self.sim.observation, record=False)
 
     def _step(self, now):
         c = self.commands.current(now)
@@ -171,14 +178,14 @@ class KiteSimNode(Node):
             self.window_overruns += 1
         self.solver_failures += o.solver.failed
 
-    def _publish(self, o):
+    def _publish(self, o, record=True):
         for topic, data in observation_messages(o).items():
             self.pubs[topic].publish(to_ros(TOPIC_TYPES[topic], data))
         if self.clock_pub is not None:
             clock = Clock()
             clock.clock.sec, clock.clock.nanosec = divmod(_nanoseconds(o.time), 1_000_000_000)
             self.clock_pub.publish(clock)
-        if self.recorder is not None:
+        if self.recorder is not None and record:
             self.recorder.write_observation(o)
 
     def _publish_diagnostics(self):
@@ -209,6 +216,7 @@ class KiteSimNode(Node):
         }
         if self.lockstep is not None:
             values["lockstep_timeouts"] = self.lockstep.timeouts
+            values["lockstep_resent"] = self.lockstep.resent
         status.values = [KeyValue(key=k, value=f"{v:.4g}" if isinstance(v, float) else str(v))
                          for k, v in values.items()]
         array = DiagnosticArray(status=[status])

@@ -1,0 +1,166 @@
+"""The autopilot (issue 9): guidance geometry and signs, the flight path controller's signs and
+anti-windup, the planner's and the cycle's state transitions, the cycle statistics; and, flown
+on the simulator, thesis cases 3 and 4 and five pumping cycles."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from kite_sim_ros.analysis.cycles import cycle_statistics
+from kite_sim_ros.control.autopilot import Autopilot, AutopilotSettings, CycleSettings
+from kite_sim_ros.control.figure_eight import FigureEightPlanner, FigureEightSettings
+from kite_sim_ros.control.flight_path import (PID, FlightPathController, PIDGains, bearing,
+                                              wrap)
+from kite_sim_ros.control.kite_state import KiteState
+from kite_sim_ros.io.schema import ConfigError
+from kite_sim_ros.sim.initial_state import crosswind_attitude, sphere_axes
+
+RAD = math.radians
+
+
+def state_at(elevation_deg=27.0, azimuth_deg=0.0, course_deg=90.0, roll_deg=0.0, alpha_deg=5.0,
+             sideslip=0.0, force=2000.0, length=400.0, speed=40.0):
+    """A kite on the sphere flying along a course, rolled about its flight direction."""
+    e_r, e_up, e_az = sphere_axes(RAD(elevation_deg), RAD(azimuth_deg))
+    c = RAD(course_deg)
+    velocity = speed * (math.cos(c) * e_up + math.sin(c) * e_az)
+    attitude = crosswind_attitude(velocity, np.zeros(3), e_r, 0.0)
+    roll = RAD(roll_deg)        # about body x: right wing down for roll > 0
+    rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)], [0, math.sin(roll), math.cos(roll)]])
+    return KiteState(0.0, length * e_r, velocity, attitude @ rx, np.zeros(3), speed,
+                     RAD(alpha_deg), sideslip, force, length, 0.0)
+
+
+# --- geometry and signs -------------------------------------------------------------------------
+
+def test_bearing_on_the_sphere_is_zero_up_and_plus_ninety_towards_plus_azimuth():
+    assert bearing(0.0, 0.0, RAD(10), 0.0) == pytest.approx(0.0)
+    assert bearing(0.0, 0.0, 0.0, RAD(10)) == pytest.approx(math.pi / 2)
+    assert bearing(RAD(30), 0.0, RAD(30), RAD(-20)) < -math.pi / 2 + 0.2     # west, a bit up
+    assert wrap(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
+
+
+def test_the_kite_states_course_and_bank_have_the_documented_signs():
+    s = state_at(course_deg=90.0)
+    assert s.course == pytest.approx(RAD(90)) and s.bank == pytest.approx(0.0, abs=1e-12)
+    assert state_at(roll_deg=20.0).bank == pytest.approx(RAD(20))   # right wing to the station
+    assert state_at(course_deg=-45.0).course == pytest.approx(RAD(-45))
+
+
+def test_flight_path_controller_signs():
+    fpc = FlightPathController()
+    # course set point clockwise of the course: bank right, which needs -aileron (+ rolls left)
+    assert fpc.calc_output(state_at(course_deg=90.0), RAD(120), RAD(5), 0.02).aileron < 0
+    assert fpc.calc_output(state_at(course_deg=90.0), RAD(60), RAD(5), 0.02).aileron > 0
+    # too much alpha: +elevator (nose down); sideslip from the right: -rudder (yaw right)
+    assert fpc.calc_output(state_at(alpha_deg=8.0), RAD(90), RAD(5), 0.02).elevator > 0
+    assert fpc.calc_output(state_at(sideslip=0.1), RAD(90), RAD(5), 0.02).rudder < 0
+    # a forced anticlockwise turn goes the long way round
+    ccw = fpc.calc_output(state_at(course_deg=90.0), RAD(120), RAD(5), 0.02, turn=-1)
+    assert ccw.aileron > 0
+
+
+def test_pid_integral_stops_at_saturation_and_recovers_at_once():
+    pid = PID(PIDGains(kp=1.0, ki=1.0, limit=1.0))
+    for _ in range(500):
+        pid.update(5.0, 0.0, 0.02)             # 10 s far beyond the limit
+    assert pid.integral <= 1.0 + 0.1
+    assert pid.calc_output(-0.5, 0.0, 0.02) < 0.6      # the error reversed: the output follows
+
+
+# --- planner and cycle --------------------------------------------------------------------------
+
+def test_the_planner_turns_up_at_each_end_and_counts_figures():
+    planner = FigureEightPlanner(FigureEightSettings(elevation_deg=27, azimuth_deg=30,
+                                                     turn_azimuth_deg=25, turn_done_deg=45))
+    middle = state_at(azimuth_deg=0.0, course_deg=90.0)
+    assert planner.calc_output(middle).phase == "to_left"
+    end = state_at(azimuth_deg=26.0, course_deg=90.0)
+    g = planner.calc_output(end)
+    assert g.phase == "turn_at_left" and g.turn == -1      # up: χ falls through 0
+    planner.update(end)
+    turned = state_at(azimuth_deg=26.0, elevation_deg=32.0, course_deg=-80.0)
+    assert planner.calc_output(turned).phase == "to_right"
+    planner.update(turned)
+    assert planner.figures == 0.5
+    g = planner.calc_output(state_at(azimuth_deg=-26.0, course_deg=-90.0))
+    assert g.phase == "turn_at_right" and g.turn == 1
+
+
+def test_the_cycle_goes_power_transition_reel_in_power_and_counts():
+    settings = AutopilotSettings(cycle=CycleSettings(enabled=True, max_length=490.0, min_length=330.0,
+                                                     reel_in_elevation_deg=40.0))
+    ap = Autopilot(settings)
+    for length, elevation, expected in ((400, 27, "power"), (491, 27, "transition"),
+                                        (495, 35, "transition"), (480, 41, "reel_in"),
+                                        (400, 55, "reel_in"), (329, 55, "power")):
+        s = state_at(elevation_deg=elevation, length=length)
+        assert ap.calc_output(s, 0.02).phase == expected
+        ap.update(s, 0.02)
+    assert ap.cycles == 1
+    ap.request("park")
+    out = ap.calc_output(state_at(), 0.02)
+    assert out.phase == "park" and out.winch_speed == 0.0
+
+
+def test_alpha_gives_way_to_the_force_above_f_high():
+    ap = Autopilot(AutopilotSettings())
+    p = ap.settings.power
+    base = ap._alpha_set(p, state_at(force=2000.0))
+    assert base == pytest.approx(RAD(p.alpha_deg))
+    high = ap._alpha_set(p, state_at(force=3000.0))      # 0.5 kN above f_high 2500
+    assert high == pytest.approx(RAD(p.alpha_deg - 0.5 * p.force_alpha_gain))
+    assert ap._alpha_set(p, state_at(force=1e5)) == pytest.approx(RAD(p.alpha_min_deg))
+
+
+def test_cycle_statistics_integrate_power_per_phase():
+    t = np.arange(0, 30.0, 0.1)
+    phases = ["power"] * 100 + ["transition"] * 50 + ["reel_in"] * 100 + ["power"] * 50
+    power = np.where(np.array(phases) == "reel_in", -1000.0, 5000.0)
+    cycles = cycle_statistics(t, phases, power, np.full(300, 1e3), np.linspace(330, 490, 300),
+                              power / 1e3, np.full(300, 30.0))
+    assert len(cycles) == 1
+    c = cycles[0]
+    assert c["energy_reel_out"] == pytest.approx(5000.0 * 15.0, rel=0.01)
+    assert c["energy_reel_in"] == pytest.approx(1000.0 * 10.0, rel=0.01)
+    assert c["reel_in_fraction"] == pytest.approx(10.0 / 75.0, rel=0.02)
+
+
+def test_autopilot_settings_errors_name_the_file_and_field(tmp_path):
+    from kite_sim_ros.io.autopilot_file import load_autopilot
+    with pytest.raises(ConfigError, match=r"scenario.yaml: autopilot.cycle.max_length: must be >"):
+        load_autopilot("autopilot", {"cycle": {"enabled": True, "max_length": 300.0}},
+                       overrides_path="scenario.yaml")
+    with pytest.raises(ConfigError, match=r"autopilot.power.alpha_deg: must be <= 15"):
+        load_autopilot("autopilot", {"power": {"alpha_deg": 40.0}}, overrides_path="scenario.yaml")
+
+
+# --- flown on the simulator ---------------------------------------------------------------------
+
+def _flight(name, duration=None):
+    from kite_sim_ros.sim.runner import run_scenario
+    from kite_sim_ros.sim.scenario import load_scenario
+    return run_scenario(load_scenario(name), out=None, duration=duration)
+
+
+@pytest.mark.parametrize("case,thesis_kw", [("case3_reelout", 9.8), ("case4_reelout", 7.6)])
+def test_thesis_reel_out_cases_fly_figures_of_eight_at_the_thesis_power(case, thesis_kw):
+    s = _flight(case)
+    assert s["sim_time"] >= 60.0 and not s["crashed"] and s["solver_failures"] == 0
+    assert s["figures_of_eight"] >= 3
+    # no stall: the kite's alpha stays below the wing's stall (about 13 deg kite alpha here)
+    # and the airspeed above the stall speed (about 17 m/s for the 33 kg AP2)
+    assert s["alpha_max_deg"] < 10.0 and s["airspeed_min"] > 17.0
+    assert s["mean_power"] / 1e3 == pytest.approx(thesis_kw, rel=0.4)
+
+
+def test_five_pumping_cycles_each_gain_energy_and_reel_in_costs_under_a_quarter():
+    s = _flight("pumping_cycles")
+    assert not s["crashed"] and s["solver_failures"] == 0
+    cycles = s["cycles"]
+    assert len(cycles) >= 5
+    for c in cycles[:5]:
+        assert c["energy_net"] > 0.0
+        assert c["reel_in_fraction"] < 0.25
+        assert 320.0 < c["length_min"] and c["length_max"] < 520.0

@@ -1,0 +1,113 @@
+"""kite_sim and kite_autopilot as two ROS nodes (issue 9): in lockstep they fly the very flight
+kite_run flies headless with the same scenario; the autopilot's phase arrives on autopilot/state."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from std_msgs.msg import String  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+
+from kite_sim_ros.sim.runner import autopilot_inputs, build  # noqa: E402
+from kite_sim_ros.control.autopilot import Autopilot  # noqa: E402
+from kite_sim_ros.sim.scenario import load_scenario  # noqa: E402
+
+SCENARIO = "case3_reelout"
+SECONDS = 10.0
+
+
+def _console(name, module):
+    exe = shutil.which(name, path=os.path.dirname(sys.executable))
+    return [exe] if exe else [sys.executable, "-m", module]
+
+
+def headless_positions(seconds):
+    scenario = load_scenario(SCENARIO)
+    sim, _ = build(scenario)
+    autopilot = Autopilot(scenario.autopilot)
+    positions = {0: sim.observation.position.copy()}
+    for k in range(1, int(round(seconds * scenario.rate_hz)) + 1):
+        inputs, _ = autopilot_inputs(autopilot, sim.observation, 1.0 / scenario.rate_hz)
+        positions[k] = sim.step(1.0 / scenario.rate_hz, inputs).position.copy()
+    return positions
+
+
+def test_the_node_pair_in_lockstep_flies_the_headless_flight():
+    domain = 140 + os.getpid() % 30
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    processes = [
+        subprocess.Popen(_console("kite_sim", "kite_sim_ros.ros.sim_node") + [
+            "--ros-args", "-p", f"scenario:={SCENARIO}", "-p", "time_mode:=lockstep",
+            "-p", "lockstep.timeout:=300.0"], env=env, stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE, text=True)]
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("listener", context=context)
+    odom, phases = {}, []
+
+    def on_odom(m):
+        k = int(round((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec) * 50))
+        p = m.pose.pose.position
+        odom[k] = np.array([p.x, p.y, p.z])
+    node.create_subscription(Odometry, "/odom", on_odom, 100)
+    node.create_subscription(String, "/autopilot/state", lambda m: phases.append(m.data), 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    expected = headless_positions(SECONDS)
+    try:
+        deadline = time.monotonic() + 120.0
+
+        def wait_for(condition):
+            while not condition() and time.monotonic() < deadline:
+                for p in processes:
+                    assert p.poll() is None, p.stderr.read()
+                executor.spin_once(timeout_sec=0.05)
+            assert condition()
+        # kite_sim waits at t = 0 for an answer nobody gives yet; once the autopilot and this
+        # listener are connected, a reset publishes t = 0 again and the pair starts
+        wait_for(lambda: node.count_publishers("/odom") == 1)
+        processes.append(subprocess.Popen(
+            _console("kite_autopilot", "kite_sim_ros.ros.autopilot_node")
+            + ["--ros-args", "-p", f"scenario:={SCENARIO}"],
+            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+        wait_for(lambda: node.count_subscribers("/odom") >= 2
+                 and node.count_publishers("/controls/surfaces") >= 1)
+        reset = node.create_client(Trigger, "/kite_sim/reset")
+        wait_for(reset.service_is_ready)
+        time.sleep(1.0)                         # let discovery settle between the two nodes
+        odom.clear()
+        phases.clear()
+        future = reset.call_async(Trigger.Request())
+        wait_for(future.done)
+        last = int(SECONDS * 50)
+        while last not in odom and time.monotonic() < deadline:
+            for p in processes:
+                assert p.poll() is None, p.stderr.read()
+            executor.spin_once(timeout_sec=0.05)
+        assert last in odom, f"the pair reached step {max(odom) if odom else None} of {last}"
+    finally:
+        for p in processes:
+            p.send_signal(signal.SIGINT)
+        for p in processes:
+            try:
+                p.wait(timeout=20)
+            finally:
+                p.kill()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    common = sorted(set(odom) & set(expected))
+    assert len(common) > 0.95 * last           # best effort to the listener, but close to all
+    deviation = max(np.linalg.norm(odom[k] - expected[k]) for k in common)
+    # the same flight: what differs is roundoff (the attitude goes through a quaternion), which
+    # the flight's own sensitivity grows to about a millimetre in 10 s
+    assert deviation < 0.01, f"{deviation:.4f} m apart"
+    assert set(phases) == {"power"}
