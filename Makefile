@@ -25,10 +25,12 @@ $(STAMP): requirements/lock.txt setup.py setup.cfg package.xml
 	@mkdir -p $(NUMBA_CACHE_DIR) $(KITE_SIM_CACHE)
 	@touch $@
 
+# The AP2 (the embedded default) flies five pumping cycles by its autopilot, recorded and drawn.
 demo: venv
 	$(BIN)/kite_describe ap2
-	$(BIN)/kite_run case5_ap2_glide --out out/case5_ap2_glide
-	$(BIN)/kite_plot out/case5_ap2_glide --out out/case5_ap2_glide_plots
+	rm -rf out/pumping_cycles
+	$(BIN)/kite_run pumping_cycles --out out/pumping_cycles
+	$(BIN)/kite_plot out/pumping_cycles --out out/pumping_cycles_plots
 
 test: venv
 	$(BIN)/python -m pytest -q test

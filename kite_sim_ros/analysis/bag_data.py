@@ -9,6 +9,7 @@ from rosbags.highlevel import AnyReader
 from scipy.spatial.transform import Rotation
 
 from ..model.observables import WORLD_FROM_NED
+from .cycles import cycle_statistics
 
 
 @dataclass
@@ -34,7 +35,7 @@ def _relative(topic: str) -> str:
 
 
 _KNOWN = {"odom", "tether/particles", "kite/particles", "surfaces/state", "winch/state", "power",
-          "wind", "markers"}
+          "wind", "markers", "autopilot/state"}
 
 
 def read_flight(folder) -> Flight:
@@ -77,6 +78,25 @@ def read_flight(folder) -> Flight:
     return flight
 
 
+def phases_at(flight: Flight, t) -> np.ndarray:
+    """The autopilot's phase at each time in t (the last one published at or before it; the
+    first step's, before any was)."""
+    phase_t, phases = flight["autopilot/state"]
+    index = np.clip(np.searchsorted(phase_t, t, side="right") - 1, 0, len(phases) - 1)
+    return np.asarray(phases)[index]
+
+
+def flight_cycles(flight: Flight) -> list[dict]:
+    """The pumping cycles of a flight the autopilot flew (analysis/cycles.py); [] without one."""
+    if "autopilot/state" not in flight:
+        return []
+    t, winch = flight["winch/state"]
+    power = np.interp(t, *flight["power"])
+    airspeed = np.interp(t, *flight["telemetry/airspeed"])
+    return cycle_statistics(t, phases_at(flight, t), power, winch[:, 2], winch[:, 0], winch[:, 1],
+                            airspeed)
+
+
 def flight_summary(flight: Flight) -> dict:
     """The statistics of kite_run's summary, from the bag alone."""
     t, _ = flight["position"]
@@ -93,4 +113,5 @@ def flight_summary(flight: Flight) -> dict:
         "airspeed_min": float(speed.min()), "airspeed_max": float(speed.max()),
         "alpha_min_deg": float(deg(alpha.min())), "alpha_max_deg": float(deg(alpha.max())),
         "beta_min_deg": float(deg(beta.min())), "beta_max_deg": float(deg(beta.max())),
+        "cycles": flight_cycles(flight),
     }

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .bag_data import Flight  # noqa: E402
+from .bag_data import Flight, phases_at  # noqa: E402
 
 DEG = np.degrees
 
@@ -123,5 +123,35 @@ def mass_properties(flight: Flight, path: Path) -> None:
     _finish(fig, axes, path)
 
 
+PHASE_COLOURS = {"power": "tab:green", "transition": "tab:orange", "reel_in": "tab:blue",
+                 "park": "tab:grey"}
+
+
+def pumping_cycles(flight: Flight, path: Path) -> None:
+    """Power, tether force, length and the autopilot's phase over time, one colour per phase."""
+    t, winch = flight["winch/state"]
+    phases = phases_at(flight, t)
+    power = np.interp(t, *flight["power"]) / 1000.0
+    fig, axes = _stacked(4, height=2.2)
+    for ax, values, label in ((axes[0], power, "power [kW]"), (axes[1], winch[:, 2], "tether force [N]"),
+                              (axes[2], winch[:, 0], "tether length [m]")):
+        for phase, colour in PHASE_COLOURS.items():
+            ax.plot(t, np.where(phases == phase, values, np.nan), color=colour, linewidth=1.0,
+                    label=phase.replace("_", "-"))
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].axhline(0.0, color="k", linewidth=0.5)
+    axes[0].legend(loc="upper right", fontsize=7, ncol=4)
+    levels = {p: k for k, p in enumerate(PHASE_COLOURS)}
+    axes[3].scatter(t, [levels.get(p, -1) for p in phases], c=[PHASE_COLOURS.get(p, "k") for p in phases],
+                    s=2)
+    axes[3].set_yticks(range(len(levels)), [p.replace("_", "-") for p in levels])
+    axes[3].set_ylabel("phase")
+    axes[0].set_title("pumping cycles")
+    _finish(fig, axes, path)
+
+
 FIGURES = {"trajectory.png": trajectory, "time_histories.png": time_histories,
            "power_and_tether.png": power_and_tether, "mass_properties.png": mass_properties}
+# drawn when the bag has what they need
+OPTIONAL_FIGURES = {"pumping_cycles.png": (pumping_cycles, "autopilot/state")}

@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from ..analysis.bag_data import flight_summary, read_flight
-from ..analysis.figures import FIGURES
+from ..analysis.cycles import cycle_table
+from ..analysis.figures import FIGURES, OPTIONAL_FIGURES
 
 
 def main(argv=None) -> int:
@@ -27,10 +28,15 @@ def main(argv=None) -> int:
         return 2
     out = args.out or args.bag / "plots"
     out.mkdir(parents=True, exist_ok=True)
-    for name, draw in FIGURES.items():
+    figures = {**FIGURES, **{name: draw for name, (draw, needs) in OPTIONAL_FIGURES.items()
+                             if needs in flight}}
+    for name, draw in figures.items():
         draw(flight, out / name)
         print(f"  wrote {out / name}")
     summary = flight_summary(flight)
+    if summary["cycles"]:
+        print("  pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)")
+        print("\n".join("  " + line for line in cycle_table(summary["cycles"]).splitlines()))
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"  wrote {out / 'summary.json'}")
     return 0
