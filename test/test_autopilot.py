@@ -164,3 +164,21 @@ def test_five_pumping_cycles_each_gain_energy_and_reel_in_costs_under_a_quarter(
         assert c["energy_net"] > 0.0
         assert c["reel_in_fraction"] < 0.25
         assert 320.0 < c["length_min"] and c["length_max"] < 520.0
+
+
+def test_a_recorded_pumping_cycle_is_drawn_and_tabulated_from_its_bag(tmp_path):
+    import json
+    import subprocess
+    import sys
+    from kite_sim_ros.sim.runner import run_scenario
+    from kite_sim_ros.sim.scenario import load_scenario
+    summary = run_scenario(load_scenario("pumping_cycles"), out=tmp_path / "bag", duration=140.0)
+    assert len(summary["cycles"]) == 1
+    result = subprocess.run([sys.executable, "-m", "kite_sim_ros.cli.plot", str(tmp_path / "bag"),
+                             "--out", str(tmp_path / "plots")], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "plots" / "pumping_cycles.png").read_bytes()[:4] == b"\x89PNG"
+    from_bag = json.loads((tmp_path / "plots" / "summary.json").read_text())["cycles"]
+    assert len(from_bag) == 1
+    for key, value in summary["cycles"][0].items():
+        assert from_bag[0][key] == pytest.approx(value, rel=1e-9, abs=1e-9), key

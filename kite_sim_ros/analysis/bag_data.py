@@ -79,11 +79,11 @@ def read_flight(folder) -> Flight:
 
 
 def phases_at(flight: Flight, t) -> np.ndarray:
-    """The autopilot's phase at each time in t (the last one published at or before it; the
-    first step's, before any was)."""
+    """The autopilot's phase at each time in t (the last one published at or before it; "" before
+    the first, as for the initial state, which no step has reached yet)."""
     phase_t, phases = flight["autopilot/state"]
-    index = np.clip(np.searchsorted(phase_t, t, side="right") - 1, 0, len(phases) - 1)
-    return np.asarray(phases)[index]
+    index = np.searchsorted(phase_t, t, side="right") - 1
+    return np.where(index >= 0, np.asarray(phases, dtype=object)[np.clip(index, 0, None)], "")
 
 
 def flight_cycles(flight: Flight) -> list[dict]:
@@ -113,5 +113,5 @@ def flight_summary(flight: Flight) -> dict:
         "airspeed_min": float(speed.min()), "airspeed_max": float(speed.max()),
         "alpha_min_deg": float(deg(alpha.min())), "alpha_max_deg": float(deg(alpha.max())),
         "beta_min_deg": float(deg(beta.min())), "beta_max_deg": float(deg(beta.max())),
-        "cycles": flight_cycles(flight),
+        **({"cycles": flight_cycles(flight)} if "autopilot/state" in flight else {}),
     }

@@ -34,7 +34,7 @@ def main(argv=None) -> int:
         draw(flight, out / name)
         print(f"  wrote {out / name}")
     summary = flight_summary(flight)
-    if summary["cycles"]:
+    if summary.get("cycles"):
         print("  pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)")
         print("\n".join("  " + line for line in cycle_table(summary["cycles"]).splitlines()))
     (out / "summary.json").write_text(json.dumps(summary, indent=2))

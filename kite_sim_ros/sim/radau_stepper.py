@@ -2,17 +2,11 @@
 second-order form, one compiled call per control step, with the recovery of sim/solvers.py."""
 from __future__ import annotations
 
-import logging
-import time
-
 import numpy as np
 
 from . import radau_iia as radau
 from .second_order import KiteProblem, to_model_layout, to_solver_layout
-from .solvers import SolverSettings, StepStatistics
-
-log = logging.getLogger(__name__)
-
+from .solvers import SolverSettings, StepStatistics, advance_with_retries
 
 def solver_tolerances(n_positions: int, settings: SolverSettings) -> tuple[float, np.ndarray]:
     """rtol, and atol in the solver layout (positions and l_t, then velocities and v_ro)."""
@@ -54,28 +48,13 @@ class RadauStepper:
         stats.factorisations += int(c[radau.C_FACTORISATIONS])
         stats.error_test_failures += int(c[radau.C_REJECTED])
 
-    def advance(self, t_end: float) -> StepStatistics:
-        """Integrate to t_end; on failure retry from the last good state with inith / 10 each
-        time; a failure that persists leaves the state at the last good one and is reported."""
-        stats = StepStatistics()
-        start = time.perf_counter()
-        inith = self.settings.inith
-        while True:
-            status = radau.advance(self.problem, self.memory, t_end)
-            self._add_counters(stats)
-            ok = status == radau.STATUS_OK and bool(np.all(np.isfinite(self.memory.y)))
-            if ok:
-                self.t, self.y = t_end, to_model_layout(self.memory.y)
-                break
-            message = radau.STATUS_MESSAGES[status] or "non-finite state"
-            if stats.retries >= self.settings.max_retries:
-                stats.failed, stats.message = True, message
-                log.warning("solver failed at t=%.3f after %d retries: %s", self.t, stats.retries,
-                            message)
-                self._start(self.t, self.y, self.settings.inith)
-                break
-            stats.retries += 1
-            inith /= 10.0
-            self._start(self.t, self.y, inith)
-        stats.wall_time = time.perf_counter() - start
-        return stats
+    def _attempt(self, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
+        """One compiled call to reach t_end: (ok, why not)."""
+        status = radau.advance(self.problem, self.memory, t_end)
+        self._add_counters(stats)
+        ok = status == radau.STATUS_OK and bool(np.all(np.isfinite(self.memory.y)))
+        if ok:
+            self.t, self.y = t_end, to_model_layout(self.memory.y)
+        return ok, radau.STATUS_MESSAGES[status] or "non-finite state"
+
+    advance = advance_with_retries

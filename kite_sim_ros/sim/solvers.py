@@ -69,6 +69,30 @@ _COUNTERS = (("steps", ("nsteps",)), ("residual_evaluations", ("nfcns", "nfcnjac
              ("factorisations", ("nlus",)))
 
 
+def advance_with_retries(stepper, t_end: float) -> StepStatistics:
+    """Integrate to t_end; on failure retry from the last good state with inith / 10 each time;
+    a failure that persists leaves the state at the last good one and is reported. `stepper`
+    has settings, t, y, _attempt(t_end, stats) and _start(t, y, inith)."""
+    stats = StepStatistics()
+    start = time.perf_counter()
+    inith = stepper.settings.inith
+    while True:
+        ok, message = stepper._attempt(t_end, stats)
+        if ok:
+            break
+        if stats.retries >= stepper.settings.max_retries:
+            stats.failed, stats.message = True, message
+            log.warning("solver failed at t=%.3f after %d retries: %s", stepper.t, stats.retries,
+                        message)
+            stepper._start(stepper.t, stepper.y, stepper.settings.inith)
+            break
+        stats.retries += 1
+        inith /= 10.0
+        stepper._start(stepper.t, stepper.y, inith)
+    stats.wall_time = time.perf_counter() - start
+    return stats
+
+
 class Stepper:
     """Integrates R(t, y, ẏ) = 0 (Radau5DAE) or ẏ = f(y) (Radau5ODE) from one control step to the
     next, keeping the last good (t, y) to retry from with a smaller initial step on failure.
@@ -109,33 +133,19 @@ class Stepper:
         for ours, theirs in _COUNTERS:
             setattr(stats, ours, getattr(stats, ours) + int(sum(counted[k] for k in theirs)))
 
-    def advance(self, t_end: float) -> StepStatistics:
-        """Integrate to t_end; on failure retry from the last good state with inith / 10 each
-        time; a failure that persists leaves the state at the last good one and is reported."""
-        stats = StepStatistics()
-        start = time.perf_counter()
-        inith = self.settings.inith
-        while True:
-            try:
-                self.solver.simulate(t_end, 1)
-                ok = np.all(np.isfinite(self.solver.y))
-                message = "" if ok else "non-finite state"
-            except (AssimuloException, ArithmeticError, ValueError) as e:
-                ok, message = False, str(e).strip().splitlines()[-1][:200]
-            self._add_counters(stats)
-            for history in (self.solver.t_sol, self.solver.y_sol, getattr(self.solver, "yd_sol", [])):
-                history.clear()         # keep memory flat: nothing is read from the history
-            if ok:
-                self.t, self.y = float(self.solver.t), np.array(self.solver.y, dtype=float)
-                break
-            if stats.retries >= self.settings.max_retries:
-                stats.failed, stats.message = True, message
-                log.warning("solver failed at t=%.3f after %d retries: %s", self.t, stats.retries,
-                            message)
-                self._start(self.t, self.y, self.settings.inith)
-                break
-            stats.retries += 1
-            inith /= 10.0
-            self._start(self.t, self.y, inith)
-        stats.wall_time = time.perf_counter() - start
-        return stats
+    def _attempt(self, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
+        """One try to reach t_end from the current state: (ok, why not)."""
+        try:
+            self.solver.simulate(t_end, 1)
+            ok = bool(np.all(np.isfinite(self.solver.y)))
+            message = "" if ok else "non-finite state"
+        except (AssimuloException, ArithmeticError, ValueError) as e:
+            ok, message = False, str(e).strip().splitlines()[-1][:200]
+        self._add_counters(stats)
+        for history in (self.solver.t_sol, self.solver.y_sol, getattr(self.solver, "yd_sol", [])):
+            history.clear()         # keep memory flat: nothing is read from the history
+        if ok:
+            self.t, self.y = float(self.solver.t), np.array(self.solver.y, dtype=float)
+        return ok, message
+
+    advance = advance_with_retries
