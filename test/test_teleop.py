@@ -70,7 +70,10 @@ def test_the_winch_axis_sets_speed_then_force_after_the_mode_button():
     assert held.actions == () and held.winch_force == pytest.approx(600.0)
     teleop.update([0, 0, 0, -1.0], thumb)
     teleop.update([0, 0, 0, -1.0], released)
-    teleop.update([0, 0, 0, -1.0], thumb)                      # pressed again: back to speed
+    teleop.update([0, 0, 0, -1.0], thumb)                      # pressed again: the controller
+    assert teleop.winch_mode == "controller"
+    teleop.update([0, 0, 0, -1.0], released)
+    teleop.update([0, 0, 0, -1.0], thumb)                      # and round to speed
     assert teleop.winch_mode == "speed"
     assert teleop.calc_output([0, 0, 0, -1.0], released).winch_speed == pytest.approx(-4.0)
 
@@ -116,7 +119,8 @@ def teleop_node():
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=200 + os.getpid() % 30)
     overrides = [Parameter(n, value=v) for n, v in (
-        ("axis.winch", 3), ("expo", 0.3), ("deadzone", 0.1), ("joy_timeout", 0.3))]
+        ("axis.winch", 3), ("expo", 0.3), ("deadzone", 0.1), ("joy_timeout", 0.3),
+        ("button.winch_mode", 1))]
     node = KiteTeleopNode(context=context, parameter_overrides=overrides)
     probe = rclpy.create_node("probe", context=context)
     received = {"surfaces": [], "winch": []}
@@ -139,6 +143,8 @@ def teleop_node():
     deadline = time.monotonic() + 10.0
     while joy.get_subscription_count() == 0 and time.monotonic() < deadline:
         spin(0.1)
+    received["_node"] = probe
+    received["_joy"] = lambda buttons, axes=(0.0, 0.0, 0.0, 0.0): joy.publish(Joy(axes=list(axes), buttons=buttons))
     yield spin, received
     executor.shutdown()
     node.destroy_node()
@@ -167,3 +173,34 @@ def test_the_node_sends_neutral_once_when_joy_stops_then_stays_quiet(teleop_node
     after = [m for t, m in received["surfaces"] if t > stopped + 0.05]
     assert len(after) == 1 and list(after[0].position) == [0.0, 0.0, 0.0]
     assert received["winch"][-1][1].velocity[0] == 0.0
+
+
+def test_controller_mode_turns_the_winch_axis_into_the_upper_force_limit():
+    teleop = Teleop(EXTREME_3D, MAX)
+    thumb, released = [0, 1] + [0] * 10, [0] * 12
+    for buttons in (thumb, released, thumb):            # speed → force → controller
+        teleop.update([0, 0, 0, 0.0], buttons)
+    assert teleop.winch_mode == "controller"
+    out = teleop.calc_output([0, 0, 0, 1.0], released)
+    assert out.winch_speed is None and out.winch_force is None
+    assert out.winch_limit == pytest.approx(2500.0)     # full stick: force_max as f_high
+
+
+def test_the_node_in_controller_mode_reels_out_on_the_square_root_law(teleop_node):
+    from rclpy.qos import QoSProfile
+    spin, received = teleop_node
+    node = received["_node"]
+    from sensor_msgs.msg import JointState
+    state = node.create_publisher(JointState, "winch/state", QoSProfile(depth=10))
+    press = [0, 1] + [0] * 10
+    for buttons in (press, [0] * 12, press, [0] * 12):          # speed → force → controller
+        received["_joy"](buttons)
+        spin(0.1)
+    received["winch"].clear()
+    for _ in range(40):            # the drum at the law's speed for 1600 N, under f_high 2500 N
+        state.publish(JointState(name=["winch"], position=[300.0], velocity=[0.06 * 40.0], effort=[1600.0]))
+        received["_joy"]([0] * 12, axes=[0.0, 0.0, 0.0, 1.0])
+        spin(0.05)
+    speeds = [m.velocity[0] for _, m in received["winch"]]
+    assert speeds and all(math.isnan(m.effort[0]) for _, m in received["winch"])
+    assert speeds[-1] == pytest.approx(0.06 * math.sqrt(1600.0), abs=0.1)

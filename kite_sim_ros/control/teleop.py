@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 SURFACES = ("aileron", "elevator", "rudder")
-WINCH_MODES = ("speed", "force")
+WINCH_MODES = ("speed", "force", "controller")
 
 
 @dataclass(frozen=True)
@@ -41,8 +41,10 @@ class Buttons:
 
 @dataclass(frozen=True)
 class WinchRange:
-    """Speed mode: stick ±1 → ±max_speed; force mode: stick -1..+1 → force_min..force_max.
-    With the winch axis disabled, speed mode holds `speed` and force mode holds force_min."""
+    """Speed mode: stick ±1 → ±max_speed; force mode: stick -1..+1 → force_min..force_max, a
+    tether force set point; controller mode: the same range is the upper force limit f_high of
+    the winch controller (MODEL.md §5b), which reels out on v = k sqrt(F) below it. With the
+    winch axis disabled, speed mode holds `speed` and the force modes force_min."""
     mode: str = field(default="speed", metadata={"choices": WINCH_MODES})
     max_speed: float = field(default=4.0, metadata={"gt": 0.0})        # m/s
     speed: float = 0.0                                                 # m/s
@@ -80,6 +82,7 @@ class TeleopOutput:
     winch_speed: float | None
     winch_force: float | None
     actions: tuple[str, ...] = ()    # "reset", "pause", "winch_mode" pressed this message
+    winch_limit: float | None = None  # controller mode: f_high (N) for the winch controller
 
 
 def _pressed(buttons, index) -> bool:
@@ -128,6 +131,8 @@ class Teleop:
                                 None, actions)
         low, high = s.winch.force_min, s.winch.force_max
         force = low if stick is None else low + 0.5 * (stick + 1.0) * (high - low)
+        if mode == "controller":
+            return TeleopOutput(surfaces, None, None, actions, winch_limit=force)
         return TeleopOutput(surfaces, None, force, actions)
 
     def _mode_after(self, actions) -> str:

@@ -14,19 +14,29 @@ from sensor_msgs.msg import Joy, JointState
 from std_srvs.srv import SetBool, Trigger
 
 from ..control.teleop import SURFACES, Teleop, TeleopOutput, TeleopSettings
+from ..control.winch_controller import WinchController
 from ..io.kite_files import load_kite
+from ..io.winch_control_file import load_winch_control
 from .params import declare_settings
 from .spin import spin_node
 
 
-def command_messages(output: TeleopOutput, stamp):
-    """The two JointState commands of a teleop output (DESIGN.md §2)."""
-    surfaces = JointState(name=list(SURFACES), position=[output.surfaces[n] for n in SURFACES])
-    speed, force = output.winch_speed, output.winch_force
+def winch_message(speed: float | None, force: float | None, stamp) -> JointState:
+    """controls/winch: velocity = speed set point or effort = force set point, the other NaN."""
     winch = JointState(name=["winch"], velocity=[math.nan if speed is None else speed],
                        effort=[math.nan if force is None else force])
-    surfaces.header.stamp = winch.header.stamp = stamp
-    return surfaces, winch
+    winch.header.stamp = stamp
+    return winch
+
+
+def command_messages(output: TeleopOutput, stamp):
+    """The two JointState commands of a teleop output (DESIGN.md §2); the winch's is None when
+    the output sets no winch set point (the winch controller's mode sets it apart)."""
+    surfaces = JointState(name=list(SURFACES), position=[output.surfaces[n] for n in SURFACES])
+    surfaces.header.stamp = stamp
+    if output.winch_speed is None and output.winch_force is None:
+        return surfaces, None
+    return surfaces, winch_message(output.winch_speed, output.winch_force, stamp)
 
 
 class CommandPublisher:
@@ -41,7 +51,11 @@ class CommandPublisher:
     def publish(self, output: TeleopOutput) -> None:
         surfaces, winch = command_messages(output, self.node.get_clock().now().to_msg())
         self.surfaces.publish(surfaces)
-        self.winch.publish(winch)
+        if winch is not None:
+            self.winch.publish(winch)
+
+    def publish_winch_speed(self, speed: float) -> None:
+        self.winch.publish(winch_message(speed, None, self.node.get_clock().now().to_msg()))
 
 
 class SimServices:
@@ -81,7 +95,12 @@ class KiteTeleopNode(Node):
         self.commands = CommandPublisher(self)
         self.sim_services = SimServices(self, self.get_parameter("sim_node").value)
         self.last_joy = None              # monotonic time of the last Joy; None: silent
+        # controller mode: the winch controller runs on each winch/state, f_high from the stick
+        self.winch_controller = WinchController(load_winch_control())
+        self.winch_limit = None
+        self.winch_engaged = False
         self.create_subscription(Joy, "joy", self._on_joy, 10)
+        self.create_subscription(JointState, "winch/state", self._on_winch_state, 10)
         self.create_timer(0.05, self._watch_silence)
         self.get_logger().info(f"flying {kite.name}: {settings.axis}, winch {self.teleop.winch_mode}")
 
@@ -92,6 +111,8 @@ class KiteTeleopNode(Node):
         self.last_joy = time.monotonic()
         if output.surfaces is not None:
             self.commands.publish(output)
+        controlling = self.teleop.winch_mode == "controller" and output.surfaces is not None
+        self.winch_limit = output.winch_limit if controlling else None
         for action in output.actions:
             if action == "reset":
                 self.sim_services.reset()
@@ -100,11 +121,26 @@ class KiteTeleopNode(Node):
             else:
                 self.get_logger().info(f"winch mode: {self.teleop.winch_mode}")
 
+    def _on_winch_state(self, msg: JointState):
+        if self.winch_limit is None or not (msg.velocity and msg.effort):
+            self.winch_engaged = False
+            return
+        force, speed = msg.effort[0], msg.velocity[0]
+        if not (math.isfinite(force) and math.isfinite(speed)):
+            return
+        if not self.winch_engaged:                   # it takes over from the drum's speed
+            self.winch_controller.reset(speed)
+            self.winch_engaged = True
+        v_set = self.winch_controller.calc_output(force, speed, f_high=self.winch_limit)
+        self.winch_controller.update(force, speed, f_high=self.winch_limit)
+        self.commands.publish_winch_speed(v_set)
+
     def _watch_silence(self):
         if self.last_joy is not None and time.monotonic() - self.last_joy > self.teleop.settings.joy_timeout:
             self.get_logger().warning("no Joy messages: neutral, then the sim's failsafe")
             self.commands.publish(TeleopOutput(dict.fromkeys(SURFACES, 0.0), 0.0, None))
             self.last_joy = None
+            self.winch_limit = None
 
 
 def main(argv=None) -> int:
