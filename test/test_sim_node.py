@@ -133,6 +133,11 @@ def test_odom_arrives_at_50_hz_in_realtime_while_recording(harness):
     assert rate == pytest.approx(50.0, abs=1.0)
     stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in received]
     assert all(b - a == pytest.approx(0.02, abs=1e-6) for a, b in zip(stamps, stamps[1:]))
+    # lateness is measured against the node's own 50 Hz schedule: a typical second's worst is a
+    # fraction of a period (an offset of the schedule's start once showed up as 100 ms here)
+    windows = [float(kv.value) for d in h.diagnostics[-15:] for kv in d.status[0].values
+               if kv.key == "lateness_max_ms"]
+    assert len(windows) >= 10 and sorted(windows)[len(windows) // 2] < 20.0
 
 
 def test_positive_aileron_rolls_left(harness):

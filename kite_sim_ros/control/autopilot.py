@@ -131,7 +131,7 @@ class Autopilot:
         elif w.mode == "force":
             speed, force = None, w.force
         else:
-            speed, force = self._winch_controller(state).calc_output(
+            speed, force = self._winch_controller(state, dt).calc_output(
                 state.tether_force, state.reel_out_speed, w.f_low, w.f_high), None
         return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase)
 
@@ -145,10 +145,11 @@ class Autopilot:
         alpha = min(max(settings.alpha_deg + shift, settings.alpha_min_deg), settings.alpha_max_deg)
         return math.radians(alpha)
 
-    def _winch_controller(self, state: KiteState) -> WinchController:
-        """The winch controller, starting bumplessly from the drum's speed when it takes over."""
+    def _winch_controller(self, state: KiteState, dt: float) -> WinchController:
+        """The winch controller, starting bumplessly from the drum's speed when it takes over,
+        at the control step of that moment."""
         if not self.winch_engaged:
-            controller = WinchController(self.settings.winch_control)
+            controller = WinchController(self.settings.winch_control, dt)
             controller.reset(state.reel_out_speed)
             return controller
         return self.winch
@@ -167,7 +168,7 @@ class Autopilot:
         self.flight.update(state, guidance.course, self._alpha_set(settings, state), dt, guidance.turn)
         w = settings.winch
         if w.mode == "controller":
-            self.winch = self._winch_controller(state)
+            self.winch = self._winch_controller(state, dt)
             self.winch.update(state.tether_force, state.reel_out_speed, w.f_low, w.f_high)
         self.winch_engaged = w.mode == "controller"
 

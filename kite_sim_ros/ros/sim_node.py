@@ -101,7 +101,7 @@ class KiteSimNode(Node):
         self.compute, self.lateness = deque(maxlen=int(p["rate_hz"])), deque(maxlen=int(p["rate_hz"]))
         self.overruns = self.window_overruns = 0
         self.solver_failures = 0
-        self.next_due = time.monotonic()
+        self.next_due = None              # the schedule starts at the first tick
         self.wall_start, self.sim_start = time.monotonic(), 0.0
         self.lockstep = Lockstep(lockstep, time.monotonic()) if self.mode == "lockstep" else None
         if self.lockstep is None:
@@ -145,6 +145,8 @@ class KiteSimNode(Node):
     def _on_timer(self):
         now = time.monotonic()
         if self.mode == "realtime":
+            if self.next_due is None:
+                self.next_due = now
             self.lateness.append(max(0.0, now - self.next_due))
             self.next_due += self.dt
             if now - self.next_due > 5 * self.dt:      # far behind: do not try to catch up
