@@ -21,7 +21,11 @@ $(STAMP): requirements/lock.txt setup.py setup.cfg package.xml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 10), "Python >= 3.10 needed"'
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements/lock.txt
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	# PEP 660 editable install with the venv's setuptools and the pinned wheel: the console
+	# scripts land in .venv/bin whichever pip the python3 on PATH brings (a legacy
+	# `setup.py develop` would follow setup.cfg's colcon script_dir instead)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
+		--use-pep517 -e .
 	@mkdir -p $(NUMBA_CACHE_DIR) $(KITE_SIM_CACHE)
 	@touch $@
 
