@@ -1,7 +1,6 @@
 """The autopilot (issue 9): guidance geometry and signs, the flight path controller's signs and
 anti-windup, the planner's and the cycle's state transitions, the cycle statistics; and, flown
 on the simulator, thesis cases 3 and 4 and five pumping cycles."""
-import dataclasses
 import math
 
 import numpy as np

@@ -1,10 +1,7 @@
 """kite_sim and kite_autopilot as two ROS nodes (issue 9): in lockstep they fly the very flight
 kite_run flies headless with the same scenario; the autopilot's phase arrives on autopilot/state."""
 import os
-import shutil
-import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -16,17 +13,13 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
+from processes import console_command as _console, stop  # noqa: E402
 from kite_sim_ros.sim.runner import autopilot_inputs, build  # noqa: E402
 from kite_sim_ros.control.autopilot import Autopilot  # noqa: E402
 from kite_sim_ros.sim.scenario import load_scenario  # noqa: E402
 
 SCENARIO = "case3_reelout"
 SECONDS = 10.0
-
-
-def _console(name, module):
-    exe = shutil.which(name, path=os.path.dirname(sys.executable))
-    return [exe] if exe else [sys.executable, "-m", module]
 
 
 def headless_positions(seconds):
@@ -95,12 +88,7 @@ def test_the_node_pair_in_lockstep_flies_the_headless_flight():
         assert last in odom, f"the pair reached step {max(odom) if odom else None} of {last}"
     finally:
         for p in processes:
-            p.send_signal(signal.SIGINT)
-        for p in processes:
-            try:
-                p.wait(timeout=20)
-            finally:
-                p.kill()
+            stop(p)
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=context)

@@ -1,11 +1,8 @@
 """kite_joy (issue 7): an evdev event stream of a Logitech Extreme 3D Pro becomes the Joy
 messages the ROS joy node publishes (axis order and signs, deadzone, hats, buttons, autorepeat),
 and with no device it says what it looked for."""
-import math
 import os
-import shutil
 import subprocess
-import sys
 import time
 
 import pytest
@@ -14,6 +11,7 @@ from kite_sim_ros.io.evdev import (ABS_HAT0X, ABS_X, BTN_JOYSTICK, BTN_MISC, EV_
                                    EV_SYN, JoystickLayout, encode, read_capture,
                                    write_capture_header)
 from kite_sim_ros.io.joy_emulation import JoyEmulator
+from processes import console_command as _console
 
 ABS_Y, ABS_RZ, ABS_THROTTLE, ABS_HAT0Y = 0x01, 0x05, 0x06, 0x11
 BTN_TRIGGER, BTN_THUMB = BTN_JOYSTICK, BTN_JOYSTICK + 1
@@ -113,11 +111,6 @@ def test_a_malformed_capture_is_refused_with_its_name(tmp_path):
         read_capture(bad)
 
 
-def _console(name):
-    exe = shutil.which(name, path=os.path.dirname(sys.executable))
-    return [exe] if exe else [sys.executable, "-m", f"kite_sim_ros.ros.{name[5:]}_node"]
-
-
 def test_without_a_device_kite_joy_exits_saying_what_it_looked_for():
     from kite_sim_ros.ros.joy_node import choose_device
     with pytest.raises(LookupError, match=r"/nonexistent/event\* .*\(/nonexistent does not exist\)"):
@@ -125,7 +118,7 @@ def test_without_a_device_kite_joy_exits_saying_what_it_looked_for():
     if os.path.isdir("/dev/input") and any(n.startswith("event") for n in os.listdir("/dev/input")):
         pytest.skip("this machine has input devices: the console check needs none")
     env = {**os.environ, "ROS_DOMAIN_ID": str(200 + os.getpid() % 30)}
-    run = subprocess.run(_console("kite_joy"), env=env, capture_output=True, text=True, timeout=60)
+    run = subprocess.run(_console("kite_joy", "kite_sim_ros.ros.joy_node"), env=env, capture_output=True, text=True, timeout=60)
     assert run.returncode == 1 and "no joystick found: looked for evdev devices /dev/input/event*" in run.stderr
 
 
@@ -145,7 +138,7 @@ def test_kite_joy_replays_a_capture_as_joy_messages(tmp_path):
     received = []
     node.create_subscription(Joy, "/joy", received.append, 100)
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain)}
-    process = subprocess.Popen(_console("kite_joy") + ["--replay", str(capture)], env=env,
+    process = subprocess.Popen(_console("kite_joy", "kite_sim_ros.ros.joy_node") + ["--replay", str(capture)], env=env,
                                stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 30.0

@@ -4,12 +4,12 @@ import math
 import os
 import shutil
 import subprocess
-import sys
 import time
 
 import pytest
 
 from kite_sim_ros.control.keyboard_pilot import KeyboardPilot, KeyboardSettings
+from processes import console_command as _console
 
 SETTINGS = KeyboardSettings(step=0.1, hold_time=0.6, return_time=0.25, reel_step=0.5, max_reel_speed=2.0)
 
@@ -60,11 +60,6 @@ def test_action_keys_are_reported_and_other_keys_ignored():
 
 
 # --- end to end: a terminal, a running simulator ---------------------------------------------------
-
-def _console(name, module):
-    exe = shutil.which(name, path=os.path.dirname(sys.executable))
-    return [exe] if exe else [sys.executable, "-m", module]
-
 
 @pytest.mark.skipif(shutil.which("tmux") is None, reason="needs tmux")
 def test_keys_typed_in_a_terminal_move_the_elevator_of_a_running_sim():
