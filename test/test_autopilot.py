@@ -181,3 +181,21 @@ def test_a_recorded_pumping_cycle_is_drawn_and_tabulated_from_its_bag(tmp_path):
     assert len(from_bag) == 1
     for key, value in summary["cycles"][0].items():
         assert from_bag[0][key] == pytest.approx(value, rel=1e-9, abs=1e-9), key
+
+
+def test_stamp_sync_matches_by_stamp_and_drops_what_a_reset_left_pending():
+    pytest.importorskip("rclpy")
+    from types import SimpleNamespace as M
+    from kite_sim_ros.ros.autopilot_node import StampSync
+
+    def msg(sec, tag):
+        return M(header=M(stamp=M(sec=sec, nanosec=0)), tag=tag)
+    sync = StampSync(("odom", "wind", "winch"))
+    assert sync.add("wind", msg(5, "old wind")) is None          # from before a reset
+    assert sync.add("odom", msg(1, "odom")) is None              # after it: 5 s is dropped
+    assert sync.add("winch", msg(1, "winch")) is None
+    step = sync.add("wind", msg(1, "wind"))
+    assert {k: v.tag for k, v in step.items()} == {"odom": "odom", "wind": "wind", "winch": "winch"}
+    for topic in ("odom", "winch"):
+        assert sync.add(topic, msg(5, topic)) is None
+    assert sync.add("wind", msg(5, "new wind"))["wind"].tag == "new wind"

@@ -129,3 +129,15 @@ def test_lockstep_asks_again_while_it_waits_but_not_after_an_answer():
     assert lock.resend_due(0.52) and lock.resent == 2
     lock.stepped(20_000_000, now=0.6)
     assert not lock.resend_due(0.8)
+
+
+def test_lockstep_ignores_answers_to_steps_not_published_yet():
+    # after a reset to t = 0, an answer to t = 3.2 s from before it is still on its way
+    lock = Lockstep(LockstepSettings(wait_for=("surfaces",), timeout=5.0), now=0.0, step_ns=20_000_000)
+    lock.heard("surfaces", 3_200_000_000)
+    assert not lock.due(now=0.1) and lock.ignored == 1
+    lock.heard("surfaces", 0)
+    assert lock.due(now=0.1)
+    lock.stepped(20_000_000, now=0.1)
+    lock.heard("surfaces", 39_999_999)          # within the step: a controller's own sim clock
+    assert lock.due(now=0.2)

@@ -51,7 +51,9 @@ def kite_state(odom, wind, winch) -> KiteState:
 
 
 class StampSync:
-    """The messages of one step from several topics, matched by header stamp."""
+    """The messages of one step from several topics, matched by header stamp. The first topic
+    leads: its message of a step drops what is pending for later stamps, which after a reset of
+    the simulation can only be messages from before it."""
 
     def __init__(self, topics, keep: int = 10):
         self.topics, self.keep = tuple(topics), keep
@@ -60,6 +62,9 @@ class StampSync:
     def add(self, topic, msg):
         """Returns {topic: msg} once every topic has a message of this stamp, else None."""
         key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if topic == self.topics[0]:
+            for later in [k for k in self.pending if k > key]:
+                del self.pending[later]
         step = self.pending.setdefault(key, {})
         step[topic] = msg
         if len(step) < len(self.topics):

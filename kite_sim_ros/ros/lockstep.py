@@ -1,7 +1,9 @@
 """Lockstep time (DESIGN.md §2): the node steps once each controller has answered the current
 step, i.e. sent a command stamped at or after the simulation time it last published, or when the
 controllers stay silent for `timeout` seconds of wall time (then the last command, or the
-failsafe, holds for that step).
+failsafe, holds for that step). A stamp a whole step or more beyond the current time answers a
+step not published yet: after a reset, the answers still on their way from before it; those
+are ignored (a controller on /clock cannot stamp ahead of the last time it got).
 
 Plain Python on stamps in integer nanoseconds, so it is tested without DDS."""
 from __future__ import annotations
@@ -22,17 +24,19 @@ class LockstepSettings:
 
 
 class Lockstep:
-    def __init__(self, settings: LockstepSettings, now: float):
-        self.settings = settings
+    def __init__(self, settings: LockstepSettings, now: float, step_ns: int = 20_000_000):
+        self.settings, self.step_ns = settings, step_ns
         self.stamps = dict.fromkeys(settings.wait_for, -1)
         self.step_time_ns = 0           # the simulation time last published
         self.waiting_since = now        # wall time the wait for that step began
         self.last_sent = now
-        self.timeouts = self.resent = 0
+        self.timeouts = self.resent = self.ignored = 0
 
     def heard(self, topic: str, stamp_ns: int) -> None:
         """A command accepted on `topic` with this header stamp."""
-        if topic in self.stamps:
+        if stamp_ns >= self.step_time_ns + self.step_ns:
+            self.ignored += 1
+        elif topic in self.stamps:
             self.stamps[topic] = max(self.stamps[topic], stamp_ns)
 
     def answered(self) -> bool:

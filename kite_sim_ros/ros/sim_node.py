@@ -103,7 +103,8 @@ class KiteSimNode(Node):
         self.solver_failures = 0
         self.next_due = None              # the schedule starts at the first tick
         self.wall_start, self.sim_start = time.monotonic(), 0.0
-        self.lockstep = Lockstep(lockstep, time.monotonic()) if self.mode == "lockstep" else None
+        self.lockstep = (Lockstep(lockstep, time.monotonic(), _nanoseconds(self.dt))
+                         if self.mode == "lockstep" else None)
         if self.lockstep is None:
             self.create_timer(0.0 if self.mode == "fast" else self.dt, self._on_timer)
         else:       # commands step the model; this timer only watches the timeout
@@ -132,7 +133,7 @@ class KiteSimNode(Node):
         self._publish(self.sim.observation)
         if self.lockstep is not None:
             # the stamps heard so far belong to the times before the reset
-            self.lockstep = Lockstep(self.lockstep.settings, time.monotonic())
+            self.lockstep = Lockstep(self.lockstep.settings, time.monotonic(), self.lockstep.step_ns)
         response.success, response.message = True, "reset to the initial state"
         return response
 
@@ -219,6 +220,7 @@ class KiteSimNode(Node):
         if self.lockstep is not None:
             values["lockstep_timeouts"] = self.lockstep.timeouts
             values["lockstep_resent"] = self.lockstep.resent
+            values["lockstep_ignored"] = self.lockstep.ignored
         status.values = [KeyValue(key=k, value=f"{v:.4g}" if isinstance(v, float) else str(v))
                          for k, v in values.items()]
         array = DiagnosticArray(status=[status])
