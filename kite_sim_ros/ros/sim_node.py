@@ -157,7 +157,7 @@ class KiteSimNode(Node):
 
     def _on_lockstep_timer(self):
         now = time.monotonic()
-        if self.paused:
+        if self.paused or self.sim.crashed:     # a crashed kite is frozen: nothing to step
             return
         if self.lockstep.due(now):
             self._step(now)
