@@ -13,7 +13,8 @@ from kite_sim_ros.control.flight_path import (PID, FlightPathController, PIDGain
                                               wrap)
 from kite_sim_ros.control.kite_state import KiteState
 from kite_sim_ros.io.schema import ConfigError
-from kite_sim_ros.sim.initial_state import crosswind_attitude, sphere_axes
+from kite_sim_ros.model.observables import sphere_axes
+from kite_sim_ros.sim.initial_state import crosswind_attitude
 
 RAD = math.radians
 

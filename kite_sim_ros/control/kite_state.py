@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model import observables as obs
+
 
 @dataclass(frozen=True)
 class KiteState:
@@ -31,26 +33,17 @@ class KiteState:
 
     @property
     def elevation(self) -> float:
-        x, y, z = self.position
-        return math.atan2(z, math.hypot(x, y))
+        return obs.wind_window_position(self.position)[0]
 
     @property
     def azimuth(self) -> float:
         """> 0 towards +y (left, looking downwind)."""
-        return math.atan2(self.position[1], self.position[0])
-
-    def sphere_axes(self):
-        """e_r (out along the tether), e_up (towards the zenith), e_az (towards +azimuth)."""
-        el, az = self.elevation, self.azimuth
-        ce, se, ca, sa = math.cos(el), math.sin(el), math.cos(az), math.sin(az)
-        return (np.array([ce * ca, ce * sa, se]), np.array([-se * ca, -se * sa, ce]),
-                np.array([-sa, ca, 0.0]))
+        return obs.wind_window_position(self.position)[1]
 
     @property
     def course(self) -> float:
         """Direction of flight on the sphere: 0 up, +π/2 towards +azimuth."""
-        _, e_up, e_az = self.sphere_axes()
-        return math.atan2(self.velocity @ e_az, self.velocity @ e_up)
+        return obs.course_angle(self.position, self.velocity)
 
     @property
     def bank(self) -> float:

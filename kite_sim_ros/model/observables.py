@@ -86,13 +86,19 @@ def wind_window_position(position):
     return math.atan2(z, math.hypot(x, y)), math.atan2(y, x), float(np.linalg.norm(position))
 
 
+def sphere_axes(elevation: float, azimuth: float):
+    """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a
+    point of the wind-window sphere."""
+    ce, se, ca, sa = math.cos(elevation), math.sin(elevation), math.cos(azimuth), math.sin(azimuth)
+    return (np.array([ce * ca, ce * sa, se]), np.array([-se * ca, -se * sa, ce]),
+            np.array([-sa, ca, 0.0]))
+
+
 def course_angle(position, velocity):
     """Direction of flight on the wind-window sphere: 0 straight up towards the zenith, π/2
     towards increasing azimuth (left looking downwind)."""
     elevation, azimuth, _ = wind_window_position(position)
-    e_up = np.array([-math.sin(elevation) * math.cos(azimuth), -math.sin(elevation) * math.sin(azimuth),
-                     math.cos(elevation)])
-    e_az = np.array([-math.sin(azimuth), math.cos(azimuth), 0.0])
+    _, e_up, e_az = sphere_axes(elevation, azimuth)
     return math.atan2(velocity @ e_az, velocity @ e_up)
 
 

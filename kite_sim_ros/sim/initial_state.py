@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from ..model.dynamics import (N_KITE, ModelArrays, make_workspace, particle_forces, state_size,
                               wind_velocity)
-from ..model.observables import WORLD_FROM_NED
+from ..model.observables import WORLD_FROM_NED, sphere_axes
 
 
 @dataclass(frozen=True)
@@ -52,14 +52,6 @@ def kite_attitude(initial: InitialState) -> np.ndarray:
                                       math.radians(initial.pitch_deg),
                                       math.radians(initial.roll_deg)]).as_matrix()
     return WORLD_FROM_NED @ ned
-
-
-def sphere_axes(elevation: float, azimuth: float):
-    """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a
-    point of the wind-window sphere (the axes of observables.course_angle)."""
-    ce, se, ca, sa = math.cos(elevation), math.sin(elevation), math.cos(azimuth), math.sin(azimuth)
-    return (np.array([ce * ca, ce * sa, se]), np.array([-se * ca, -se * sa, ce]),
-            np.array([-sa, ca, 0.0]))
 
 
 def crosswind_attitude(velocity, wind, e_r, angle_of_attack: float) -> np.ndarray:
