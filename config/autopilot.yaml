@@ -6,12 +6,12 @@ winch_control: winch_control     # config/winch_control.yaml: the winch controll
 start: power                     # power | park | transition | reel_in
 
 gains:                           # flight path controller (tuned on thesis case 3)
-  course: {kp: 0.8, ki: 0.1, kd: 0.0, limit: 0.873, integral_limit: 0.349}   # rad of bank per rad
+  course: {kp: 0.8, ki: 0.1, limit: 0.873, integral_limit: 0.349}   # rad of bank per rad
   bank_kp: 3.0                   # aileron rad per rad of bank error
   roll_damping: 0.15             # aileron rad per rad/s of roll rate
   sideslip_kp: 1.0               # rudder rad per rad of sideslip
   yaw_damping: 0.1               # rudder rad per rad/s of yaw rate
-  alpha: {kp: 1.0, ki: 1.0, kd: 0.0, limit: 0.524, integral_limit: 0.524}    # elevator rad per rad
+  alpha: {kp: 1.0, ki: 1.0, limit: 0.524, integral_limit: 0.524}    # elevator rad per rad
   pitch_damping: 0.2             # elevator rad per rad/s of pitch rate
 
 power:                           # figures of eight around 27 deg elevation, +-30 deg azimuth

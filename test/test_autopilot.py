@@ -9,7 +9,7 @@ import pytest
 from kite_sim_ros.analysis.cycles import cycle_statistics
 from kite_sim_ros.control.autopilot import Autopilot, AutopilotSettings, CycleSettings
 from kite_sim_ros.control.figure_eight import FigureEightPlanner, FigureEightSettings
-from kite_sim_ros.control.flight_path import (PID, FlightPathController, PIDGains, bearing,
+from kite_sim_ros.control.flight_path import (PI, FlightPathController, PIGains, bearing,
                                               wrap)
 from kite_sim_ros.control.kite_state import KiteState
 from kite_sim_ros.io.schema import ConfigError
@@ -61,12 +61,12 @@ def test_flight_path_controller_signs():
     assert ccw.aileron > 0
 
 
-def test_pid_integral_stops_at_saturation_and_recovers_at_once():
-    pid = PID(PIDGains(kp=1.0, ki=1.0, limit=1.0))
+def test_pi_integral_stops_at_saturation_and_recovers_at_once():
+    pi = PI(PIGains(kp=1.0, ki=1.0, limit=1.0))
     for _ in range(500):
-        pid.update(5.0, 0.0, 0.02)             # 10 s far beyond the limit
-    assert pid.integral <= 1.0 + 0.1
-    assert pid.calc_output(-0.5, 0.0, 0.02) < 0.6      # the error reversed: the output follows
+        pi.update(5.0, 0.02)                   # 10 s far beyond the limit
+    assert pi.integral <= 1.0 + 0.1
+    assert pi.calc_output(-0.5, 0.02) < 0.6    # the error reversed: the output follows
 
 
 # --- planner and cycle --------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """Flight path control of a tethered rigid wing, in layers (each a plain object: a pure
 `calc_output` and an `update` that commits its state):
 
-    target course (guidance)  → course PID → bank command
+    target course (guidance)  → course PI  → bank command
     bank command              → bank PD on the roll rate → aileron
     sideslip                  → rudder (β → 0, with a yaw damper)
     angle-of-attack set point → α PI with pitch damping → elevator
@@ -35,34 +35,32 @@ def clamp(value: float, limit: float) -> float:
 
 
 @dataclass(frozen=True)
-class PIDGains:
+class PIGains:
     kp: float = 0.0
     ki: float = 0.0
-    kd: float = 0.0
     limit: float = field(default=math.inf, metadata={"gt": 0.0})          # output
     integral_limit: float = field(default=math.inf, metadata={"gt": 0.0})  # of ki·∫e
 
 
-class PID:
-    """u = kp e + ki ∫e + kd ė, clamped; the integral is clamped (anti-windup) and frozen while
-    the output saturates in the direction of the error."""
+class PI:
+    """u = kp e + ki ∫e, clamped; the integral is clamped (anti-windup) and frozen while the
+    output saturates in the direction of the error. (The loops' damping comes from the body
+    rates, in FlightPathController, not from a derivative of the error.)"""
 
-    def __init__(self, gains: PIDGains):
+    def __init__(self, gains: PIGains):
         self.gains = gains
         self.integral = 0.0
 
-    def _terms(self, error, rate, dt):
+    def _terms(self, error, dt):
         g = self.gains
-        integral = self.integral + g.ki * error * dt
-        integral = clamp(integral, g.integral_limit)
-        return g.kp * error + g.kd * rate, integral
+        return g.kp * error, clamp(self.integral + g.ki * error * dt, g.integral_limit)
 
-    def calc_output(self, error: float, rate: float, dt: float) -> float:
-        proportional, integral = self._terms(error, rate, dt)
+    def calc_output(self, error: float, dt: float) -> float:
+        proportional, integral = self._terms(error, dt)
         return clamp(proportional + integral, self.gains.limit)
 
-    def update(self, error: float, rate: float, dt: float) -> None:
-        proportional, integral = self._terms(error, rate, dt)
+    def update(self, error: float, dt: float) -> None:
+        proportional, integral = self._terms(error, dt)
         if abs(proportional + integral) < self.gains.limit or abs(integral) < abs(self.integral):
             self.integral = integral
 
@@ -75,13 +73,13 @@ class FlightPathGains:
     """Tuned on thesis case 3 (AP2, v_ref 8.9 m/s, reeling out at 3.4 m/s): a bank gain of 3
     halves the course error of a gain of 1 (13 vs 27 deg rms on the straight stretches); a
     course gain above 0.8 saturates the ailerons for longer without tracking better."""
-    course: PIDGains = PIDGains(kp=0.8, ki=0.1, kd=0.0, limit=math.radians(50.0),
+    course: PIGains = PIGains(kp=0.8, ki=0.1, limit=math.radians(50.0),
                                 integral_limit=math.radians(20.0))
     bank_kp: float = 3.0               # aileron rad per rad of bank error
     roll_damping: float = 0.15         # aileron rad per rad/s of roll rate
     sideslip_kp: float = 1.0           # rudder rad per rad of sideslip
     yaw_damping: float = 0.1           # rudder rad per rad/s of yaw rate
-    alpha: PIDGains = PIDGains(kp=1.0, ki=1.0, limit=math.radians(30.0),
+    alpha: PIGains = PIGains(kp=1.0, ki=1.0, limit=math.radians(30.0),
                                integral_limit=math.radians(30.0))
     pitch_damping: float = 0.2         # elevator rad per rad/s of pitch rate
 
@@ -98,8 +96,8 @@ class FlightPathController:
 
     def __init__(self, gains: FlightPathGains = FlightPathGains()):
         self.gains = gains
-        self.course_pid = PID(gains.course)
-        self.alpha_pid = PID(gains.alpha)
+        self.course_pi = PI(gains.course)
+        self.alpha_pi = PI(gains.alpha)
 
     def _errors(self, state: KiteState, course_set: float, alpha_set: float, turn: int):
         error = wrap(course_set - state.course)
@@ -115,21 +113,21 @@ class FlightPathController:
         g = self.gains
         course_error, alpha_error = self._errors(state, course_set, alpha_set, turn)
         p, q, r = state.body_rates
-        bank_set = self.course_pid.calc_output(course_error, 0.0, dt)
+        bank_set = self.course_pi.calc_output(course_error, dt)
         # +aileron rolls left: a bank short of the set point (to the right) needs -aileron
         aileron = -g.bank_kp * (bank_set - state.bank) + g.roll_damping * p
         # +rudder yaws left: sideslip from the right (β > 0) is turned into by yawing right
         rudder = -g.sideslip_kp * state.sideslip + g.yaw_damping * r
         # +elevator pitches nose down: too much α needs +elevator
-        elevator = self.alpha_pid.calc_output(alpha_error, 0.0, dt) + g.pitch_damping * q
+        elevator = self.alpha_pi.calc_output(alpha_error, dt) + g.pitch_damping * q
         return Command(aileron, elevator, rudder)
 
     def update(self, state: KiteState, course_set: float, alpha_set: float, dt: float,
                turn: int = 0) -> None:
         course_error, alpha_error = self._errors(state, course_set, alpha_set, turn)
-        self.course_pid.update(course_error, 0.0, dt)
-        self.alpha_pid.update(alpha_error, 0.0, dt)
+        self.course_pi.update(course_error, dt)
+        self.alpha_pi.update(alpha_error, dt)
 
     def reset(self) -> None:
-        self.course_pid.reset()
-        self.alpha_pid.reset()
+        self.course_pi.reset()
+        self.alpha_pi.reset()
