@@ -113,6 +113,8 @@ def test_keys_typed_in_a_terminal_move_the_elevator_of_a_running_sim():
         assert "elevator +12.0 deg" in screen()
         subprocess.run(tmux + ["send-keys", "-t", "pilot", "x"], check=True)
         spin(2.0)                                                     # it quits, leaving neutral
+        gone = subprocess.run(tmux + ["has-session", "-t", "pilot"], capture_output=True)
+        assert gone.returncode != 0                                   # x ended kite_keyboard
         assert abs(elevator[-1]) < 1e-9
     finally:
         subprocess.run(tmux + ["kill-server"], capture_output=True)
