@@ -32,7 +32,7 @@ def straight_stretches(name: str):
     dt = 1.0 / scenario.rate_hz
     rows = []
     for _ in range(int(round(scenario.duration / dt))):
-        inputs, phase = autopilot_inputs(autopilot, sim.observation, dt)
+        inputs, _ = autopilot_inputs(autopilot, sim.observation, dt)
         o = sim.step(dt, inputs)
         straight = (autopilot.planner.phase in ("to_left", "to_right")
                     and abs(math.degrees(o.azimuth)) < STRAIGHT_AZIMUTH_DEG and o.time > 10.0)

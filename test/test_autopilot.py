@@ -127,6 +127,28 @@ def test_cycle_statistics_integrate_power_per_phase():
     assert c["reel_in_fraction"] == pytest.approx(10.0 / 75.0, rel=0.02)
 
 
+def test_the_force_band_counts_only_force_controlled_steps_against_their_own_limits():
+    # 10 s: power at f_low 600 / f_high 2500, then reel-in at f_low 300, then power again
+    t = np.arange(0, 10.0, 0.1)
+    phases = np.array(["power"] * 40 + ["reel_in"] * 50 + ["power"] * 10)
+    f_low = np.where(phases == "reel_in", 300.0, 600.0)
+    f_high = np.full(100, 2500.0)
+    mode = np.array(["upper_force"] * 20 + ["speed"] * 20 + ["lower_force"] * 50 + ["speed"] * 10)
+    force = np.full(100, 1500.0)
+    force[5:10] = 2800.0           # above f_high + 10 % while upper-force-controlled: counts
+    force[25:30] = 4000.0          # above it, but in speed control: does not count
+    force[50:53] = 280.0           # below the reel-in f_low, inside its band: does not count
+    force[60:64] = 250.0           # below f_low - 10 % of the reel-in: counts
+    c = cycle_statistics(t, phases, np.ones(100), force, np.full(100, 400.0), np.zeros(100),
+                         np.full(100, 30.0), mode, f_low, f_high)[0]
+    assert c["force_max_active_power"] == 2800.0 and c["force_min_active_reel_in"] == 250.0
+    assert c["time_outside_band_power"] == pytest.approx(0.5)
+    assert c["time_outside_band_reel_in"] == pytest.approx(0.4)
+    assert c["time_outside_band"] == pytest.approx(0.9)
+    assert c["time_force_controlled"] == pytest.approx(6.9)   # 70 samples; the first ends no step
+    assert math.isnan(c["force_min_active_transition"]) and c["time_outside_band_transition"] == 0.0
+
+
 def test_autopilot_settings_errors_name_the_file_and_field(tmp_path):
     from kite_sim_ros.io.autopilot_file import load_autopilot
     with pytest.raises(ConfigError, match=r"scenario.yaml: autopilot.cycle.max_length: must be >"):
@@ -181,7 +203,8 @@ def test_a_recorded_pumping_cycle_is_drawn_and_tabulated_from_its_bag(tmp_path):
     from_bag = json.loads((tmp_path / "plots" / "summary.json").read_text())["cycles"]
     assert len(from_bag) == 1
     for key, value in summary["cycles"][0].items():
-        assert from_bag[0][key] == pytest.approx(value, rel=1e-9, abs=1e-9), key
+        assert from_bag[0][key] == pytest.approx(value, rel=1e-9, abs=1e-9, nan_ok=True), key
+    assert "time_outside_band_reel_in" in from_bag[0]        # the bag carries the winch mode
 
 
 def test_stamp_sync_matches_by_stamp_and_drops_what_a_reset_left_pending():

@@ -8,6 +8,8 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from scipy.spatial.transform import Rotation
 
+from ..io.messages import (AUTOPILOT_STATE_TOPIC, AUTOPILOT_TOPICS, F_HIGH_TOPIC, F_LOW_TOPIC,
+                           WINCH_MODE_TOPIC)
 from ..model.observables import WORLD_FROM_NED
 from .cycles import cycle_statistics
 
@@ -35,7 +37,7 @@ def _relative(topic: str) -> str:
 
 
 _KNOWN = {"odom", "tether/particles", "kite/particles", "surfaces/state", "winch/state", "power",
-          "wind", "markers", "autopilot/state"}
+          "wind", "markers", *AUTOPILOT_TOPICS}
 
 
 def read_flight(folder) -> Flight:
@@ -78,23 +80,35 @@ def read_flight(folder) -> Flight:
     return flight
 
 
+def latest_at(flight: Flight, topic: str, t, before):
+    """The value of a topic at each time in t: the last one published at or before it, `before`
+    until the first (as for the initial state, which no step has reached yet)."""
+    topic_t, values = flight[topic]
+    index = np.searchsorted(topic_t, t, side="right") - 1
+    return np.where(index >= 0, np.asarray(values, dtype=object)[np.clip(index, 0, None)], before)
+
+
 def phases_at(flight: Flight, t) -> np.ndarray:
-    """The autopilot's phase at each time in t (the last one published at or before it; "" before
-    the first, as for the initial state, which no step has reached yet)."""
-    phase_t, phases = flight["autopilot/state"]
-    index = np.searchsorted(phase_t, t, side="right") - 1
-    return np.where(index >= 0, np.asarray(phases, dtype=object)[np.clip(index, 0, None)], "")
+    """The autopilot's phase at each time in t ("" before the first)."""
+    return latest_at(flight, AUTOPILOT_STATE_TOPIC, t, "")
 
 
 def flight_cycles(flight: Flight) -> list[dict]:
-    """The pumping cycles of a flight the autopilot flew (analysis/cycles.py); [] without one."""
-    if "autopilot/state" not in flight:
+    """The pumping cycles of a flight the autopilot flew (analysis/cycles.py); [] without one.
+    The force band needs the winch controller's mode and limits (bags recorded before they
+    were published have none)."""
+    if AUTOPILOT_STATE_TOPIC not in flight:
         return []
     t, winch = flight["winch/state"]
     power = np.interp(t, *flight["power"])
     airspeed = np.interp(t, *flight["telemetry/airspeed"])
+    band = {}
+    if all(topic in flight for topic in (WINCH_MODE_TOPIC, F_LOW_TOPIC, F_HIGH_TOPIC)):
+        band = {"winch_mode": latest_at(flight, WINCH_MODE_TOPIC, t, ""),
+                "f_low": latest_at(flight, F_LOW_TOPIC, t, np.nan).astype(float),
+                "f_high": latest_at(flight, F_HIGH_TOPIC, t, np.nan).astype(float)}
     return cycle_statistics(t, phases_at(flight, t), power, winch[:, 2], winch[:, 0], winch[:, 1],
-                            airspeed)
+                            airspeed, **band)
 
 
 def flight_summary(flight: Flight) -> dict:
@@ -113,5 +127,5 @@ def flight_summary(flight: Flight) -> dict:
         "airspeed_min": float(speed.min()), "airspeed_max": float(speed.max()),
         "alpha_min_deg": float(deg(alpha.min())), "alpha_max_deg": float(deg(alpha.max())),
         "beta_min_deg": float(deg(beta.min())), "beta_max_deg": float(deg(beta.max())),
-        **({"cycles": flight_cycles(flight)} if "autopilot/state" in flight else {}),
+        **({"cycles": flight_cycles(flight)} if AUTOPILOT_STATE_TOPIC in flight else {}),
     }

@@ -1,12 +1,21 @@
 """Pumping-cycle statistics from a flight's time series: a cycle runs from the start of one
 POWER phase to the start of the next (POWER, TRANSITION, REEL_IN); reel-out energy is what the
 winch takes in while the kite pulls (POWER and TRANSITION), reel-in energy what it spends in
-REEL_IN. Plain arrays in, dicts out (the runner and kite_plot use the same)."""
+REEL_IN. Plain arrays in, dicts out (the runner and kite_plot use the same).
+
+The force band (issue 9): while a force controller of the winch controller is in charge (its
+flip-flop set: the winch mode "lower_force" or "upper_force", whatever the mixer's fade), the
+ground tether force should stay within [f_low − 10 %, f_high + 10 %] of the limits it works to
+at that step (they differ by phase: the reel-in works to a lower f_low)."""
 from __future__ import annotations
 
 import numpy as np
 
+from ..control.autopilot import FORCE_MODES
+
 REEL_OUT_PHASES = ("power", "transition")
+CYCLE_PHASES = ("power", "transition", "reel_in")
+BAND_MARGIN = 0.10      # of f_low below it and of f_high above it
 
 
 def _integral(t, y, mask):
@@ -25,11 +34,35 @@ def phase_spans(phases) -> list[tuple[str, int, int]]:
     return spans
 
 
-def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed) -> list[dict]:
-    """One dict per complete cycle (a POWER start followed by the next POWER start)."""
+def _dt(t):
+    """The step that ends at each sample (the rectangle rule of _integral)."""
+    return np.diff(t, prepend=t[0])
+
+
+def force_band_statistics(t, force, active, f_low, f_high, mask, suffix="") -> dict:
+    """Tether force while force-controlled within `mask`: its extremes (NaN if never) and the
+    time outside [f_low (1 − BAND_MARGIN), f_high (1 + BAND_MARGIN)], step by step."""
+    on = mask & active
+    outside = on & ((force < (1.0 - BAND_MARGIN) * f_low) | (force > (1.0 + BAND_MARGIN) * f_high))
+    dt = _dt(t)
+    return {f"force_min_active{suffix}": float(force[on].min()) if on.any() else float("nan"),
+            f"force_max_active{suffix}": float(force[on].max()) if on.any() else float("nan"),
+            f"time_force_controlled{suffix}": float(dt[on].sum()),
+            f"time_outside_band{suffix}": float(dt[outside].sum())}
+
+
+def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, winch_mode=None,
+                     f_low=None, f_high=None) -> list[dict]:
+    """One dict per complete cycle (a POWER start followed by the next POWER start). With the
+    winch controller's mode and limits at each sample, also the force band: over the cycle and
+    per phase (keys suffixed _power, _transition, _reel_in)."""
     t, power, force = np.asarray(t, float), np.asarray(power, float), np.asarray(force, float)
     length, v_ro, airspeed = map(lambda a: np.asarray(a, float), (length, reel_out_speed, airspeed))
     phases = np.asarray(phases)
+    band = winch_mode is not None
+    if band:
+        active = np.isin(np.asarray(winch_mode), FORCE_MODES)
+        f_low, f_high = np.asarray(f_low, float), np.asarray(f_high, float)
     starts = [s for phase, s, _ in phase_spans(list(phases)) if phase == "power"]
     cycles = []
     for a, b in zip(starts, starts[1:]):
@@ -56,6 +89,11 @@ def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed) 
             "airspeed_min": float(airspeed[window].min()), "airspeed_max": float(airspeed[window].max()),
             "length_min": float(length[window].min()), "length_max": float(length[window].max()),
         })
+        if band:
+            cycles[-1].update(force_band_statistics(t, force, active, f_low, f_high, window))
+            for phase in CYCLE_PHASES:
+                cycles[-1].update(force_band_statistics(t, force, active, f_low, f_high,
+                                                        window & (phases == phase), f"_{phase}"))
     return cycles
 
 
@@ -67,12 +105,31 @@ CYCLE_COLUMNS = (   # key, header, unit, scale
     ("force_min", "F min", "N", 1.0), ("force_max", "F max", "N", 1.0),
     ("reel_out_speed_mean", "v out", "m/s", 1.0), ("reel_in_speed_mean", "v in", "m/s", 1.0),
     ("airspeed_min", "va min", "m/s", 1.0), ("airspeed_max", "va max", "m/s", 1.0))
+# the force band, shown when the statistics have it: force while force-controlled, time outside
+BAND_COLUMNS = (("force_min_active", "Fc min", "N", 1.0), ("force_max_active", "Fc max", "N", 1.0),
+                ("time_outside_band", "t out", "s", 1.0))
 
 
 def cycle_table(cycles) -> str:
     """The cycles as a text table, one row per cycle."""
-    head = "cycle" + "".join(f"{h:>9}" for _, h, _, _ in CYCLE_COLUMNS)
-    units = "     " + "".join(f"{u:>9}" for _, _, u, _ in CYCLE_COLUMNS)
-    rows = [f"{k + 1:>5}" + "".join(f"{c[key] * scale:>9.1f}" for key, _, _, scale in CYCLE_COLUMNS)
+    columns = CYCLE_COLUMNS + (BAND_COLUMNS if cycles and BAND_COLUMNS[0][0] in cycles[0] else ())
+    head = "cycle" + "".join(f"{h:>9}" for _, h, _, _ in columns)
+    units = "     " + "".join(f"{u:>9}" for _, _, u, _ in columns)
+    rows = [f"{k + 1:>5}" + "".join(f"{c[key] * scale:>9.1f}" for key, _, _, scale in columns)
             for k, c in enumerate(cycles)]
+    return "\n".join([head, units, *rows])
+
+
+def band_table(cycles) -> str:
+    """The force band per cycle and phase: force while force-controlled and the time outside."""
+    head = "cycle" + "".join(f"{p + ' F':>20}{'t out':>7}" for p in CYCLE_PHASES)
+    units = "     " + "".join(f"{'N':>20}{'s':>7}" for _ in CYCLE_PHASES)
+    rows = []
+    for k, c in enumerate(cycles):
+        cells = []
+        for p in CYCLE_PHASES:
+            lo, hi = c[f"force_min_active_{p}"], c[f"force_max_active_{p}"]
+            span = "-" if np.isnan(lo) else f"{lo:.0f}..{hi:.0f}"
+            cells.append(f"{span:>20}{c[f'time_outside_band_{p}']:>7.1f}")
+        rows.append(f"{k + 1:>5}" + "".join(cells))
     return "\n".join([head, units, *rows])

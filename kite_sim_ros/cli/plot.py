@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..analysis.bag_data import flight_summary, read_flight
-from ..analysis.cycles import cycle_table
+from ..analysis.cycles import band_table, cycle_table
 from ..analysis.figures import FIGURES, OPTIONAL_FIGURES
 
 
@@ -37,6 +37,10 @@ def main(argv=None) -> int:
     if summary.get("cycles"):
         print("  pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)")
         print("\n".join("  " + line for line in cycle_table(summary["cycles"]).splitlines()))
+        if "force_min_active" in summary["cycles"][0]:
+            print("  force band: tether force while a force controller of the winch is in charge,"
+                  " and the time outside [f_low - 10 %, f_high + 10 %]")
+            print("\n".join("  " + line for line in band_table(summary["cycles"]).splitlines()))
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"  wrote {out / 'summary.json'}")
     return 0

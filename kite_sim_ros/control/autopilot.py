@@ -12,12 +12,13 @@ from dataclasses import dataclass, field
 from .figure_eight import FigureEightPlanner, FigureEightSettings
 from .flight_path import FlightPathController, FlightPathGains
 from .kite_state import KiteState
-from .winch_controller import WinchControlParameters, WinchController
+from .winch_controller import WinchControlParameters, WinchController, WinchMode
 
 PHASES = ("park", "power", "transition", "reel_in")
 
 
 WINCH_MODES = ("controller", "speed", "force")
+FORCE_MODES = (WinchMode.LOWER_FORCE.name.lower(), WinchMode.UPPER_FORCE.name.lower())
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,15 @@ class AutopilotOutput:
     winch_force: float | None
     phase: str
     pattern_phase: str
+    # the winch controller's selected channel ("speed", "lower_force", "upper_force"; "" when
+    # the phase commands the winch directly) and the force limits it works to, (f_low, f_high)
+    winch_mode: str = ""
+    force_limits: tuple[float, float] | None = None
+
+    @property
+    def force_controlled(self) -> bool:
+        """Whether a force controller is in charge of the winch (its flip-flop set)."""
+        return self.winch_mode in FORCE_MODES
 
 
 class Autopilot:
@@ -126,20 +136,28 @@ class Autopilot:
         c = self.flight.calc_output(state, guidance.course, self._alpha_set(settings, state), dt,
                                     guidance.turn)
         w = settings.winch
+        mode, limits = "", None
         if w.mode == "speed":
             speed, force = w.speed, None
         elif w.mode == "force":
             speed, force = None, w.force
         else:
-            speed, force = self._winch_controller(state, dt).calc_output(
-                state.tether_force, state.reel_out_speed, w.f_low, w.f_high), None
-        return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase)
+            controller = self._winch_controller(state, dt)
+            args = (state.tether_force, state.reel_out_speed, w.f_low, w.f_high)
+            speed, force = controller.calc_output(*args), None
+            mode, limits = controller.calc_mode(*args).name.lower(), self._force_limits(settings)
+        return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase,
+                               mode, limits)
+
+    def _force_limits(self, settings: PhaseSettings) -> tuple[float, float]:
+        """(f_low, f_high) of the winch controller in a phase: the phase's, else the configured."""
+        w, c = settings.winch, self.settings.winch_control
+        return (w.f_low if w.f_low is not None else c.f_low,
+                w.f_high if w.f_high is not None else c.f_high)
 
     def _alpha_set(self, settings: PhaseSettings, state: KiteState) -> float:
         """The angle-of-attack set point (rad): the phase's, less above f_high, more below f_low."""
-        w, c = settings.winch, self.settings.winch_control
-        f_low = w.f_low if w.f_low is not None else c.f_low
-        f_high = w.f_high if w.f_high is not None else c.f_high
+        f_low, f_high = self._force_limits(settings)
         force = state.tether_force
         shift = settings.force_alpha_gain * (max(0.0, f_low - force) - max(0.0, force - f_high)) / 1000.0
         alpha = min(max(settings.alpha_deg + shift, settings.alpha_min_deg), settings.alpha_max_deg)

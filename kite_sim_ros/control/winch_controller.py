@@ -102,6 +102,11 @@ class WinchController:
         v_set_pc switches the force controllers off and is tracked instead of the law."""
         return self._advance(force, v_act, f_low, f_high, v_set_pc).v_set
 
+    def calc_mode(self, force: float, v_act: float, f_low: float | None = None,
+                  f_high: float | None = None, v_set_pc: float | None = None) -> WinchMode:
+        """The channel this step selects (same arguments as calc_output, pure)."""
+        return self._advance(force, v_act, f_low, f_high, v_set_pc).mode
+
     def update(self, force: float, v_act: float, f_low: float | None = None,
                f_high: float | None = None, v_set_pc: float | None = None) -> None:
         """Commit this control step (same arguments as calc_output)."""

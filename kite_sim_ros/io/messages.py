@@ -40,7 +40,17 @@ SURFACE_JOINTS = ("aileron", "elevator", "rudder")
 # published by kite_autopilot (and recorded by kite_run when the autopilot flies)
 STRING = "std_msgs/msg/String"
 AUTOPILOT_STATE_TOPIC = "autopilot/state"
-AUTOPILOT_TOPICS = {AUTOPILOT_STATE_TOPIC: STRING}
+# the winch controller's selected channel and the force limits it works to (NaN: not in charge)
+WINCH_MODE_TOPIC, F_LOW_TOPIC, F_HIGH_TOPIC = "autopilot/winch_mode", "autopilot/f_low", "autopilot/f_high"
+AUTOPILOT_TOPICS = {AUTOPILOT_STATE_TOPIC: STRING, WINCH_MODE_TOPIC: STRING, F_LOW_TOPIC: FLOAT64,
+                    F_HIGH_TOPIC: FLOAT64}
+
+
+def autopilot_messages(out) -> dict:
+    """{topic: message as plain data} for one AutopilotOutput."""
+    f_low, f_high = out.force_limits if out.force_limits is not None else (math.nan, math.nan)
+    return {AUTOPILOT_STATE_TOPIC: {"data": out.phase}, WINCH_MODE_TOPIC: {"data": out.winch_mode},
+            F_LOW_TOPIC: {"data": float(f_low)}, F_HIGH_TOPIC: {"data": float(f_high)}}
 
 
 def stamp(t: float) -> dict:

@@ -18,14 +18,14 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
 from ..control.autopilot import Autopilot
 from ..control.kite_state import KiteState
 from ..control.teleop import SURFACES, TeleopOutput
 from ..io.autopilot_file import load_autopilot
-from ..io.messages import AUTOPILOT_STATE_TOPIC
+from ..io.messages import AUTOPILOT_TOPICS, STRING, autopilot_messages
 from ..model.observables import air_relative_angles
 from ..sim.scenario import load_scenario
 from .spin import spin_node
@@ -90,7 +90,10 @@ class KiteAutopilotNode(Node):
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.surfaces_pub = self.create_publisher(JointState, "controls/surfaces", qos)
         self.winch_pub = self.create_publisher(JointState, "controls/winch", qos)
-        self.state_pub = self.create_publisher(String, AUTOPILOT_STATE_TOPIC, 10)
+        # the phase, and the winch controller's mode and limits (the force band of the cycle
+        # statistics), as kite_run records them
+        self.state_pubs = {topic: self.create_publisher(String if kind == STRING else Float64, topic, 10)
+                           for topic, kind in AUTOPILOT_TOPICS.items()}
         self.sync = StampSync(SYNCED)
         self.last_time = None
         self.last_answer = None
@@ -132,7 +135,9 @@ class KiteAutopilotNode(Node):
         self.surfaces_pub.publish(s)
         self.winch_pub.publish(w)
         self.last_answer = (s, w)
-        self.state_pub.publish(String(data=out.phase))
+        for topic, message in autopilot_messages(out).items():
+            kind = String if AUTOPILOT_TOPICS[topic] == STRING else Float64
+            self.state_pubs[topic].publish(kind(data=message["data"]))
 
     def _request(self, response, phase):
         self.autopilot.request(phase)

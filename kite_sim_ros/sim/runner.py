@@ -12,7 +12,8 @@ from ..analysis.cycles import cycle_statistics
 from ..control.autopilot import Autopilot
 from ..control.kite_state import KiteState
 from ..control.schedule import ControlRow, ControlSchedule
-from ..io.messages import AUTOPILOT_STATE_TOPIC, STRING
+from ..control.autopilot import AutopilotOutput
+from ..io.messages import AUTOPILOT_TOPICS, autopilot_messages
 from ..io.recorder import BagRecorder
 from ..model.dynamics import wind_velocity
 from .scenario import Scenario
@@ -48,10 +49,17 @@ class FlightStatistics:
         self.start_length = first.tether_length
         self.powers, self.speeds, self.alphas, self.betas = [], [], [], []
         self.times, self.forces, self.lengths, self.reel_speeds, self.phases = [], [], [], [], []
+        self.winch_modes, self.f_lows, self.f_highs = [], [], []
         self.failures = self.retries = 0
         self.last = first
 
-    def add(self, o, phase: str = "") -> None:
+    def add(self, o, command: AutopilotOutput | None = None) -> None:
+        """One step's observation and the autopilot command that led to it (None: no autopilot)."""
+        phase = command.phase if command is not None else ""
+        limits = command.force_limits if command is not None and command.force_limits else (math.nan,) * 2
+        self.winch_modes.append(command.winch_mode if command is not None else "")
+        self.f_lows.append(limits[0])
+        self.f_highs.append(limits[1])
         self.powers.append(o.power)
         self.speeds.append(o.airspeed)
         self.alphas.append(o.angle_of_attack)
@@ -67,7 +75,8 @@ class FlightStatistics:
 
     def cycles(self) -> list[dict]:
         return cycle_statistics(self.times, self.phases, self.powers, self.forces, self.lengths,
-                                self.reel_speeds, self.speeds)
+                                self.reel_speeds, self.speeds, self.winch_modes, self.f_lows,
+                                self.f_highs)
 
     def summary(self, wall_time: float) -> dict:
         o = self.last
@@ -86,13 +95,13 @@ class FlightStatistics:
         }
 
 
-def autopilot_inputs(autopilot: Autopilot, observation, dt: float) -> tuple[Inputs, str]:
-    """The autopilot's commands for the next step (its state committed) and its phase."""
+def autopilot_inputs(autopilot: Autopilot, observation, dt: float) -> tuple[Inputs, AutopilotOutput]:
+    """The autopilot's commands for the next step (its state committed) and its whole output."""
     state = KiteState.from_observation(observation)
     out = autopilot.calc_output(state, dt)
     autopilot.update(state, dt)
     return Inputs(aileron=out.aileron, elevator=out.elevator, rudder=out.rudder,
-                  winch_speed=out.winch_speed, winch_force=out.winch_force), out.phase
+                  winch_speed=out.winch_speed, winch_force=out.winch_force), out
 
 
 def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | None = None,
@@ -112,17 +121,18 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     start = time.perf_counter()
     try:
         for _ in range(steps):
-            phase = ""
+            command = None
             if autopilot is None:
                 inputs = schedule.inputs_at(sim.time)
             else:
-                inputs, phase = autopilot_inputs(autopilot, sim.observation, dt)
+                inputs, command = autopilot_inputs(autopilot, sim.observation, dt)
             o = sim.step(dt, inputs)
-            stats.add(o, phase)
+            stats.add(o, command)
             if recorder is not None:
                 recorder.write_observation(o)
-                if autopilot is not None:
-                    recorder.write(AUTOPILOT_STATE_TOPIC, STRING, {"data": phase}, o.time)
+                if command is not None:
+                    for topic, message in autopilot_messages(command).items():
+                        recorder.write(topic, AUTOPILOT_TOPICS[topic], message, o.time)
             if progress is not None:
                 progress(o.time)
             if o.crashed or (recorder is not None and recorder.stop_requested):
