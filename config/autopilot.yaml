@@ -12,29 +12,48 @@ gains:                           # flight path controller (tuned on thesis case 
   sideslip_kp: 1.0               # rudder rad per rad of sideslip
   yaw_damping: 0.1               # rudder rad per rad/s of yaw rate
   alpha: {kp: 1.0, ki: 1.0, limit: 0.524, integral_limit: 0.524}    # elevator rad per rad
-  pitch_damping: 0.2             # elevator rad per rad/s of pitch rate
+  pitch_damping: 0.4             # elevator rad per rad/s of pitch rate (relative to the path's)
+  alpha_feedforward: 2.5         # elevator rad per rad of alpha set point (the AP2's trim slope)
+  path_pitch_feedforward: 0.15   # elevator rad per rad/s of the path's pitch rate (the tail's damping in a turn)
+zero_lift_alpha_deg: -8.4        # the AP2's (wing -4.4 deg less 4 deg incidence), for lift_hold
+force_limit_rate: 100.0          # N/s: f_low and f_high move to a new phase's at this rate
 
 power:                           # figures of eight around 27 deg elevation, +-30 deg azimuth
-  pattern: {elevation_deg: 27.0, azimuth_deg: 30.0, turn_azimuth_deg: 25.0, turn_done_deg: 45.0}
+  # from the reel-in high in the window the kite descends (the attractors at most 10 deg below
+  # it) instead of diving 30 deg into the pattern; turns at 40 deg of bank at most
+  pattern: {elevation_deg: 27.0, azimuth_deg: 30.0, turn_azimuth_deg: 25.0, turn_done_deg: 45.0,
+            max_bank_deg: 40.0, max_descent_deg: 10.0}
   alpha_deg: 5.0
   winch: {mode: controller}      # v = k sqrt(F) between f_low and f_high
-  force_alpha_gain: 5.0          # deg of alpha less per kN above f_high (more per kN below f_low)
+  # alpha gives way to the tether force (control/force_alpha.py): a PI on F / limit - 1 in deg
+  # and deg/s, above ceiling x f_high (with the upper force controller of the winch, which
+  # alone took seconds) and below floor x f_low (the dips after a turn)
+  force_alpha: {kp: 3.0, ki: 10.0, ceiling: 1.0, floor: 0.95}
   alpha_min_deg: -3.0
   alpha_max_deg: 9.0
 transition:                      # out of the power zone: up towards the reel-in pattern
   pattern: {elevation_deg: 50.0, azimuth_deg: 25.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0}
   alpha_deg: 3.0
-  winch: {mode: controller}
-  force_alpha_gain: 5.0
+  # the reel-in's f_low already: the force falls as the kite climbs, and the lower force
+  # controller should reel in only once it is below the reel-in's limit
+  winch: {mode: controller, f_low: 300.0}
+  force_alpha: {kp: 3.0, ki: 10.0, ceiling: 1.0, floor: 0.95}
   alpha_min_deg: -3.0
   alpha_max_deg: 9.0
 reel_in:                         # depowered, high in the window; the lower force controller reels in
-  pattern: {elevation_deg: 60.0, azimuth_deg: 15.0, turn_azimuth_deg: 10.0, turn_done_deg: 45.0}
+  # wide turns at 35 deg of bank at most: a 45 deg bank tilted a third of the lift off the
+  # tether, and the pitch rate of a tight turn took more elevator than the slow kite has (at
+  # 25 deg the lift's sideways part no longer always beat the weight's: the kite sank away)
+  pattern: {elevation_deg: 60.0, azimuth_deg: 30.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0,
+            max_bank_deg: 35.0}
   alpha_deg: 0.0
-  # at half the thesis' f_low: reel-in at 300 N took 123 s per cycle and 13 % of the reel-out
-  # energy, at 600 N 157 s and 20 % (pumping_cycles.yaml)
+  # at half the thesis' f_low (the force at 600 N cost 20 % of the reel-out energy, at 300 N 13 %)
   winch: {mode: controller, f_low: 300.0}
-  force_alpha_gain: 5.0
+  # alpha holds the force just under f_low both ways, so the lower force controller reels in as
+  # fast as it may while the lift keeps the tether from slackening in the turns
+  force_alpha: {kp: 5.0, ki: 20.0, floor: 0.95, hold_floor: true, max_error: 0.3}
+  # alpha follows the bank and the airspeed (over 5 s) so that the lift along the tether stays
+  lift_hold: {enabled: true, airspeed_time: 5.0}
   alpha_min_deg: -3.0
   alpha_max_deg: 9.0
 park:                            # a holding pattern with the drum held

@@ -53,8 +53,11 @@ def test_flight_path_controller_signs():
     # course set point clockwise of the course: bank right, which needs -aileron (+ rolls left)
     assert fpc.calc_output(state_at(course_deg=90.0), RAD(120), RAD(5), 0.02).aileron < 0
     assert fpc.calc_output(state_at(course_deg=90.0), RAD(60), RAD(5), 0.02).aileron > 0
-    # too much alpha: +elevator (nose down); sideslip from the right: -rudder (yaw right)
-    assert fpc.calc_output(state_at(alpha_deg=8.0), RAD(90), RAD(5), 0.02).elevator > 0
+    # too much alpha: more +elevator (nose down) than at the set point; a larger set point
+    # more -elevator at once (the trim slope's feed-forward); sideslip from the right: -rudder
+    at_set = fpc.calc_output(state_at(alpha_deg=5.0), RAD(90), RAD(5), 0.02).elevator
+    assert fpc.calc_output(state_at(alpha_deg=8.0), RAD(90), RAD(5), 0.02).elevator > at_set
+    assert fpc.calc_output(state_at(alpha_deg=5.0), RAD(90), RAD(8), 0.02).elevator < at_set
     assert fpc.calc_output(state_at(sideslip=0.1), RAD(90), RAD(5), 0.02).rudder < 0
     # a forced anticlockwise turn goes the long way round
     ccw = fpc.calc_output(state_at(course_deg=90.0), RAD(120), RAD(5), 0.02, turn=-1)
@@ -106,12 +109,25 @@ def test_the_cycle_goes_power_transition_reel_in_power_and_counts():
 
 def test_alpha_gives_way_to_the_force_above_f_high():
     ap = Autopilot(AutopilotSettings())
-    p = ap.settings.power
-    base = ap._alpha_set(p, state_at(force=2000.0))
-    assert base == pytest.approx(RAD(p.alpha_deg))
-    high = ap._alpha_set(p, state_at(force=3000.0))      # 0.5 kN above f_high 2500
-    assert high == pytest.approx(RAD(p.alpha_deg - 0.5 * p.force_alpha_gain))
-    assert ap._alpha_set(p, state_at(force=1e5)) == pytest.approx(RAD(p.alpha_min_deg))
+    p, limits = ap.settings.power, (600.0, 2500.0)
+    assert ap._alpha_set("power", state_at(force=2000.0), limits, 0.02) == pytest.approx(RAD(p.alpha_deg))
+    high = ap._alpha_set("power", state_at(force=3000.0), limits, 0.02)
+    assert high < RAD(p.alpha_deg)
+    assert ap._alpha_set("power", state_at(force=1e5), limits, 0.02) == pytest.approx(RAD(p.alpha_min_deg))
+
+
+def test_the_winch_limits_rise_to_a_new_phases_at_the_configured_rate():
+    settings = AutopilotSettings(cycle=CycleSettings(enabled=True), start="reel_in")
+    ap, dt = Autopilot(settings), 0.02
+    f_lows = []
+    for length in [340.0] * 5 + [329.0] * 400:            # reel-in, then the reel-out's f_low
+        s = state_at(elevation_deg=55.0, length=length, force=500.0)
+        f_lows.append(ap.calc_output(s, dt).force_limits[0])
+        ap.update(s, dt)
+    rise = np.diff(f_lows)
+    assert f_lows[0] == settings.reel_in.winch.f_low
+    assert rise.max() == pytest.approx(settings.force_limit_rate * dt)
+    assert f_lows[-1] == settings.winch_control.f_low and rise.min() >= 0.0
 
 
 def test_cycle_statistics_integrate_power_per_phase():

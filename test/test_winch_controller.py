@@ -56,12 +56,19 @@ def fly(wc, kite, seconds, **command):
 
 # --- the configuration file --------------------------------------------------------------------
 
-def test_the_config_file_holds_the_thesis_values():
+def test_the_defaults_are_the_thesis_values_and_the_config_retunes_only_blend_and_integrals():
+    assert (PARAMS.f_low, PARAMS.f_high, PARAMS.t_blend, PARAMS.dt) == (600.0, 2500.0, 3.0, 0.02)
+    assert PARAMS.lower_force == PIDGains(p=1.44e-4, i=7.5e-3, d=0.0, n=15.0, k_b=1.0, k_t=8.0)
+    assert PARAMS.upper_force == PIDGains(p=2.31e-3, i=1e-3, d=0.0, n=15.0, k_b=1.0, k_t=10.0)
+    # config/winch_control.yaml (docs/force_band.md): a blend as short as WinchControllers.jl's
+    # and larger force integrals; everything else, the proportional gains included, the thesis'
     params = load_winch_control()
-    assert params == PARAMS
-    assert (params.f_low, params.f_high, params.t_blend, params.dt) == (600.0, 2500.0, 3.0, 0.02)
-    assert params.lower_force == PIDGains(p=1.44e-4, i=7.5e-3, d=0.0, n=15.0, k_b=1.0, k_t=8.0)
-    assert params.upper_force == PIDGains(p=2.31e-3, i=1e-3, d=0.0, n=15.0, k_b=1.0, k_t=10.0)
+    assert params == dataclasses.replace(
+        PARAMS, t_blend=params.t_blend,
+        lower_force=dataclasses.replace(PARAMS.lower_force, i=params.lower_force.i),
+        upper_force=dataclasses.replace(PARAMS.upper_force, i=params.upper_force.i))
+    assert 0.1 <= params.t_blend <= 0.25
+    assert params.lower_force.i > PARAMS.lower_force.i and params.upper_force.i > PARAMS.upper_force.i
 
 
 @pytest.mark.parametrize("text, field", [

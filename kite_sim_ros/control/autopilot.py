@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 from .figure_eight import FigureEightPlanner, FigureEightSettings
 from .flight_path import FlightPathController, FlightPathGains
+from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
+from .force_alpha import ForceAlphaGains
 from .kite_state import KiteState
 from .winch_controller import WinchControlParameters, WinchController, WinchMode
 
@@ -36,14 +38,15 @@ class WinchSetPoint:
 
 @dataclass(frozen=True)
 class PhaseSettings:
-    """A phase's pattern, angle of attack and winch. The angle of attack also gives way to the
-    tether force: `force_alpha_gain` degrees less per kN above the winch controller's f_high
-    and more per kN below its f_low (a kite depowers faster than a winch can reel), within
-    [alpha_min_deg, alpha_max_deg]."""
+    """A phase's pattern, angle of attack and winch. The angle of attack gives way to the
+    tether force (`force_alpha`, control/force_alpha.py: a kite depowers faster than a winch can
+    reel), and with `lift_hold` follows the bank and the airspeed so that the lift along the
+    tether stays (control/alpha_set_point.py), within [alpha_min_deg, alpha_max_deg]."""
     pattern: FigureEightSettings = FigureEightSettings()
     alpha_deg: float = field(default=5.0, metadata={"ge": -10.0, "le": 15.0})
     winch: WinchSetPoint = WinchSetPoint()
-    force_alpha_gain: float = field(default=0.0, metadata={"ge": 0.0})    # deg per kN
+    force_alpha: ForceAlphaGains = ForceAlphaGains()
+    lift_hold: LiftHoldSettings = LiftHoldSettings()
     alpha_min_deg: float = field(default=-3.0, metadata={"ge": -10.0, "le": 15.0})
     alpha_max_deg: float = field(default=9.0, metadata={"ge": -10.0, "le": 15.0})
 
@@ -57,22 +60,36 @@ class CycleSettings:
     reel_in_elevation_deg: float = field(default=40.0, metadata={"gt": 0.0, "lt": 90.0})
 
 
+# reel-out: α gives way above f_high, with the upper force controller of the winch, and below
+# 0.95 f_low (the dips after a turn); config/autopilot.yaml says why
+POWER_FORCE_ALPHA = ForceAlphaGains(kp=3.0, ki=10.0, ceiling=1.0, floor=0.95)
+
+
 @dataclass(frozen=True)
 class AutopilotSettings:
     start: str = field(default="power", metadata={"choices": PHASES})
     gains: FlightPathGains = FlightPathGains()
-    power: PhaseSettings = PhaseSettings(force_alpha_gain=5.0)
+    power: PhaseSettings = PhaseSettings(
+        FigureEightSettings(max_bank_deg=40.0, max_descent_deg=10.0), force_alpha=POWER_FORCE_ALPHA)
     transition: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=50.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
-        alpha_deg=3.0, force_alpha_gain=5.0)
+        alpha_deg=3.0, winch=WinchSetPoint(f_low=300.0), force_alpha=POWER_FORCE_ALPHA)
     reel_in: PhaseSettings = PhaseSettings(
-        FigureEightSettings(elevation_deg=60.0, azimuth_deg=15.0, turn_azimuth_deg=10.0),
-        alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0), force_alpha_gain=5.0)
+        FigureEightSettings(elevation_deg=60.0, azimuth_deg=30.0, turn_azimuth_deg=20.0,
+                            max_bank_deg=35.0),
+        alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0), lift_hold=LiftHoldSettings(enabled=True),
+        force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.95, hold_floor=True, max_error=0.3))
     park: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=45.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
         alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0))
     cycle: CycleSettings = CycleSettings()
     winch_control: WinchControlParameters = WinchControlParameters()
+    # the kite's α of zero lift (the AP2: the wing's -4.4 deg less its 4 deg incidence), for
+    # the lift hold
+    zero_lift_alpha_deg: float = field(default=-8.4, metadata={"ge": -20.0, "le": 0.0})
+    # how fast the winch controller's f_low and f_high move to a new phase's (N/s): a step up
+    # had the lower force controller reel in hard at the start of the reel-out, as the kite dived
+    force_limit_rate: float = field(default=100.0, metadata={"gt": 0.0})
 
 
 @dataclass(frozen=True)
@@ -101,7 +118,9 @@ class Autopilot:
         self.flight = FlightPathController(settings.gains)
         self.winch = WinchController(settings.winch_control)
         self.winch_engaged = False          # the winch controller in charge at the last step
+        self.alpha = AlphaSetPoint(settings.zero_lift_alpha_deg)
         self.phase = settings.start
+        self.force_limits = self._phase_limits(self._phase_settings(self.phase))
         self.planner = FigureEightPlanner(self._phase_settings(self.phase).pattern)
         self.cycles = 0
         self.commanded_phase: str | None = None      # start / park requests (services)
@@ -133,35 +152,42 @@ class Autopilot:
         settings = self._phase_settings(phase)
         planner = self.planner if phase == self.phase else self._planner_for(phase)
         guidance = planner.calc_output(state)
-        c = self.flight.calc_output(state, guidance.course, self._alpha_set(settings, state), dt,
-                                    guidance.turn)
+        limits = self._next_limits(settings, dt)
+        c = self.flight.calc_output(state, guidance.course, self._alpha_set(phase, state, limits, dt),
+                                    dt, guidance.turn, guidance.max_bank)
         w = settings.winch
-        mode, limits = "", None
+        mode, reported = "", None
         if w.mode == "speed":
             speed, force = w.speed, None
         elif w.mode == "force":
             speed, force = None, w.force
         else:
             controller = self._winch_controller(state, dt)
-            args = (state.tether_force, state.reel_out_speed, w.f_low, w.f_high)
+            args = (state.tether_force, state.reel_out_speed, *limits)
             speed, force = controller.calc_output(*args), None
-            mode, limits = controller.calc_mode(*args).name.lower(), self._force_limits(settings)
+            mode, reported = controller.calc_mode(*args).name.lower(), limits
         return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase,
-                               mode, limits)
+                               mode, reported)
 
-    def _force_limits(self, settings: PhaseSettings) -> tuple[float, float]:
+    def _phase_limits(self, settings: PhaseSettings) -> tuple[float, float]:
         """(f_low, f_high) of the winch controller in a phase: the phase's, else the configured."""
         w, c = settings.winch, self.settings.winch_control
         return (w.f_low if w.f_low is not None else c.f_low,
                 w.f_high if w.f_high is not None else c.f_high)
 
-    def _alpha_set(self, settings: PhaseSettings, state: KiteState) -> float:
-        """The angle-of-attack set point (rad): the phase's, less above f_high, more below f_low."""
-        f_low, f_high = self._force_limits(settings)
-        force = state.tether_force
-        shift = settings.force_alpha_gain * (max(0.0, f_low - force) - max(0.0, force - f_high)) / 1000.0
-        alpha = min(max(settings.alpha_deg + shift, settings.alpha_min_deg), settings.alpha_max_deg)
-        return math.radians(alpha)
+    def _next_limits(self, settings: PhaseSettings, dt: float) -> tuple[float, float]:
+        """This step's (f_low, f_high): on their way to the phase's at force_limit_rate."""
+        step = self.settings.force_limit_rate * dt
+        return tuple(now + max(-step, min(step, target - now))
+                     for now, target in zip(self.force_limits, self._phase_limits(settings)))
+
+    def _alpha_args(self, phase: str, state: KiteState, limits, dt: float):
+        return (self._phase_settings(phase), state.tether_force, state.airspeed, state.bank,
+                *limits, dt, phase != self.phase)
+
+    def _alpha_set(self, phase: str, state: KiteState, limits, dt: float) -> float:
+        """The angle-of-attack set point (rad) of a phase (control/alpha_set_point.py)."""
+        return self.alpha.calc_output(*self._alpha_args(phase, state, limits, dt))
 
     def _winch_controller(self, state: KiteState, dt: float) -> WinchController:
         """The winch controller, starting bumplessly from the drum's speed when it takes over,
@@ -174,20 +200,25 @@ class Autopilot:
 
     def update(self, state: KiteState, dt: float) -> None:
         phase = self._next_phase(state)
+        settings = self._phase_settings(phase)
+        limits = self._next_limits(settings, dt)
+        alpha_args = self._alpha_args(phase, state, limits, dt)
         if phase != self.phase:
             if self.phase == "reel_in" and phase == "power":
                 self.cycles += 1
             self.planner = self._planner_for(phase)
             self.phase = phase
         self.commanded_phase = None if self.commanded_phase == phase else self.commanded_phase
-        settings = self._phase_settings(phase)
         guidance = self.planner.calc_output(state)
         self.planner.update(state)
-        self.flight.update(state, guidance.course, self._alpha_set(settings, state), dt, guidance.turn)
+        self.flight.update(state, guidance.course, self.alpha.calc_output(*alpha_args), dt,
+                           guidance.turn, guidance.max_bank)
+        self.alpha.update(*alpha_args)
+        self.force_limits = limits
         w = settings.winch
         if w.mode == "controller":
             self.winch = self._winch_controller(state, dt)
-            self.winch.update(state.tether_force, state.reel_out_speed, w.f_low, w.f_high)
+            self.winch.update(state.tether_force, state.reel_out_speed, *limits)
         self.winch_engaged = w.mode == "controller"
 
     def request(self, phase: str) -> None:

@@ -20,6 +20,13 @@ class FigureEightSettings:
     azimuth_deg: float = field(default=30.0, metadata={"gt": 0.0, "lt": 90.0})   # attractors ±
     turn_azimuth_deg: float = field(default=25.0, metadata={"gt": 0.0, "lt": 90.0})
     turn_done_deg: float = field(default=45.0, metadata={"gt": 0.0, "le": 180.0})
+    # a pattern's largest bank (None: the course loop's limit): wider turns lose less of the
+    # lift along the tether and need less pitch rate, which a slow kite's elevator may lack
+    max_bank_deg: float | None = field(default=None, metadata={"gt": 0.0, "lt": 90.0})
+    # the attractors at most this far below the kite (None: where the pattern has them): a
+    # kite coming from high in the window descends into the pattern instead of diving into it,
+    # which turned 20 deg of height into speed and the tether force past f_high within 2 s
+    max_descent_deg: float | None = field(default=None, metadata={"gt": 0.0, "lt": 90.0})
 
 
 @dataclass(frozen=True)
@@ -27,6 +34,7 @@ class Guidance:
     course: float        # rad
     turn: int            # +1 clockwise (χ growing), -1 anticlockwise, 0 the shortest way
     phase: str
+    max_bank: float | None = None     # rad; None: the course loop's limit
 
 
 class FigureEightPlanner:
@@ -35,9 +43,12 @@ class FigureEightPlanner:
         self.phase = phase
         self.figures = 0.0            # completed half figures / 2
 
-    def _target(self, side: int) -> tuple[float, float]:
+    def _target(self, side: int, state: KiteState) -> tuple[float, float]:
         s = self.settings
-        return math.radians(s.elevation_deg), side * math.radians(s.azimuth_deg)
+        elevation = math.radians(s.elevation_deg)
+        if s.max_descent_deg is not None:
+            elevation = max(elevation, state.elevation - math.radians(s.max_descent_deg))
+        return elevation, side * math.radians(s.azimuth_deg)
 
     def _next_phase(self, state: KiteState) -> str:
         s = self.settings
@@ -48,7 +59,7 @@ class FigureEightPlanner:
             return "turn_at_right"
         if self.phase in ("turn_at_left", "turn_at_right"):
             side = -1 if self.phase == "turn_at_left" else 1
-            course = bearing(state.elevation, az, *self._target(side))
+            course = bearing(state.elevation, az, *self._target(side, state))
             if abs(wrap(course - state.course)) < math.radians(s.turn_done_deg):
                 return "to_right" if side < 0 else "to_left"
         return self.phase
@@ -56,10 +67,11 @@ class FigureEightPlanner:
     def calc_output(self, state: KiteState) -> Guidance:
         phase = self._next_phase(state)
         side = 1 if phase in ("to_left", "turn_at_right") else -1
-        course = bearing(state.elevation, state.azimuth, *self._target(side))
+        course = bearing(state.elevation, state.azimuth, *self._target(side, state))
         # at the left end (flying towards +azimuth, χ ≈ +π/2) turning up means χ falls through 0
         turn = {"turn_at_left": -1, "turn_at_right": 1}.get(phase, 0)
-        return Guidance(course, turn, phase)
+        max_bank = None if self.settings.max_bank_deg is None else math.radians(self.settings.max_bank_deg)
+        return Guidance(course, turn, phase, max_bank)
 
     def update(self, state: KiteState) -> None:
         phase = self._next_phase(state)

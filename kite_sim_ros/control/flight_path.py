@@ -4,7 +4,11 @@
     target course (guidance)  → course PI  → bank command
     bank command              → bank PD on the roll rate → aileron
     sideslip                  → rudder (β → 0, with a yaw damper)
-    angle-of-attack set point → α PI with pitch damping → elevator
+    angle-of-attack set point → the elevator's trim slope (feed-forward) + α PI with pitch
+                                damping → elevator
+
+The yaw and pitch dampers act on the body rates less those of the flight path (path_rate.py),
+so that they damp the kite's oscillations without opposing its turns.
 
 Signs (MODEL.md §1): +aileron rolls left, +elevator pitches nose down, +rudder yaws nose left;
 a positive bank (right wing towards the ground station) turns the course clockwise, χ̇ > 0."""
@@ -13,7 +17,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .kite_state import KiteState
+from .path_rate import PathRate
 
 
 def wrap(angle: float) -> float:
@@ -51,17 +58,19 @@ class PI:
         self.gains = gains
         self.integral = 0.0
 
-    def _terms(self, error, dt):
+    def _terms(self, error, dt, limit):
         g = self.gains
-        return g.kp * error, clamp(self.integral + g.ki * error * dt, g.integral_limit)
+        limit = g.limit if limit is None else min(limit, g.limit)
+        return g.kp * error, clamp(self.integral + g.ki * error * dt, min(g.integral_limit, limit)), limit
 
-    def calc_output(self, error: float, dt: float) -> float:
-        proportional, integral = self._terms(error, dt)
-        return clamp(proportional + integral, self.gains.limit)
+    def calc_output(self, error: float, dt: float, limit: float | None = None) -> float:
+        """`limit` tightens the output limit for this step (e.g. a pattern's largest bank)."""
+        proportional, integral, limit = self._terms(error, dt, limit)
+        return clamp(proportional + integral, limit)
 
-    def update(self, error: float, dt: float) -> None:
-        proportional, integral = self._terms(error, dt)
-        if abs(proportional + integral) < self.gains.limit or abs(integral) < abs(self.integral):
+    def update(self, error: float, dt: float, limit: float | None = None) -> None:
+        proportional, integral, limit = self._terms(error, dt, limit)
+        if abs(proportional + integral) < limit or abs(integral) < abs(self.integral):
             self.integral = integral
 
     def reset(self) -> None:
@@ -72,7 +81,9 @@ class PI:
 class FlightPathGains:
     """Tuned on thesis case 3 (AP2, v_ref 8.9 m/s, reeling out at 3.4 m/s): a bank gain of 3
     halves the course error of a gain of 1 (13 vs 27 deg rms on the straight stretches); a
-    course gain above 0.8 saturates the ailerons for longer without tracking better."""
+    course gain above 0.8 saturates the ailerons for longer without tracking better. The α loop
+    (docs/force_band.md): with the feed-forwards and the path-relative dampers its rms error on
+    case 3 fell from 2.6 to 1.1 deg; a larger α integral gain without them oscillated."""
     course: PIGains = PIGains(kp=0.8, ki=0.1, limit=math.radians(50.0),
                                 integral_limit=math.radians(20.0))
     bank_kp: float = 3.0               # aileron rad per rad of bank error
@@ -81,7 +92,15 @@ class FlightPathGains:
     yaw_damping: float = 0.1           # rudder rad per rad/s of yaw rate
     alpha: PIGains = PIGains(kp=1.0, ki=1.0, limit=math.radians(30.0),
                                integral_limit=math.radians(30.0))
-    pitch_damping: float = 0.2         # elevator rad per rad/s of pitch rate
+    pitch_damping: float = 0.4         # elevator rad per rad/s of pitch rate (relative to the path)
+    # elevator rad per rad of α set point: the AP2's trim slope, 2.3-2.9 deg of elevator per
+    # deg of α on the straight stretches of the pumping cycles, so that the elevator moves with
+    # the set point at once and the PI only trims (it alone took about 3 s to follow a step)
+    alpha_feedforward: float = 2.5
+    # elevator rad per rad/s of the path's pitch rate: in a turn the tail meets the air at an
+    # angle q l_t / v that pitches the nose down (the aerodynamic damping), the α lagged
+    # 1.5-2 deg behind its set point in the slow turns of the reel-in
+    path_pitch_feedforward: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -98,6 +117,7 @@ class FlightPathController:
         self.gains = gains
         self.course_pi = PI(gains.course)
         self.alpha_pi = PI(gains.alpha)
+        self.path_rate = PathRate()
 
     def _errors(self, state: KiteState, course_set: float, alpha_set: float, turn: int):
         error = wrap(course_set - state.course)
@@ -108,26 +128,32 @@ class FlightPathController:
         return error, state.angle_of_attack - alpha_set
 
     def calc_output(self, state: KiteState, course_set: float, alpha_set: float, dt: float,
-                    turn: int = 0) -> Command:
-        """`turn` = +1 / -1 forces the direction of the turn towards course_set (0: shortest)."""
+                    turn: int = 0, max_bank: float | None = None) -> Command:
+        """`turn` = +1 / -1 forces the direction of the turn towards course_set (0: shortest);
+        `max_bank` (rad) limits the bank below the course loop's own limit."""
         g = self.gains
         course_error, alpha_error = self._errors(state, course_set, alpha_set, turn)
-        p, q, r = state.body_rates
-        bank_set = self.course_pi.calc_output(course_error, dt)
+        path = state.attitude.T @ self.path_rate.calc_output(state.position, state.velocity, dt)
+        p, q, r = state.body_rates - np.array([0.0, path[1], path[2]])    # the turn's own q, r
+        bank_set = self.course_pi.calc_output(course_error, dt, max_bank)
         # +aileron rolls left: a bank short of the set point (to the right) needs -aileron
         aileron = -g.bank_kp * (bank_set - state.bank) + g.roll_damping * p
         # +rudder yaws left: sideslip from the right (β > 0) is turned into by yawing right
         rudder = -g.sideslip_kp * state.sideslip + g.yaw_damping * r
-        # +elevator pitches nose down: too much α needs +elevator
-        elevator = self.alpha_pi.calc_output(alpha_error, dt) + g.pitch_damping * q
+        # +elevator pitches nose down: too much α needs +elevator, more α set (or a turn
+        # pitching the nose up) -elevator
+        elevator = (self.alpha_pi.calc_output(alpha_error, dt) + g.pitch_damping * q
+                    - g.alpha_feedforward * alpha_set - g.path_pitch_feedforward * path[1])
         return Command(aileron, elevator, rudder)
 
     def update(self, state: KiteState, course_set: float, alpha_set: float, dt: float,
-               turn: int = 0) -> None:
+               turn: int = 0, max_bank: float | None = None) -> None:
         course_error, alpha_error = self._errors(state, course_set, alpha_set, turn)
-        self.course_pi.update(course_error, dt)
+        self.course_pi.update(course_error, dt, max_bank)
         self.alpha_pi.update(alpha_error, dt)
+        self.path_rate.update(state.position, state.velocity, dt)
 
     def reset(self) -> None:
         self.course_pi.reset()
         self.alpha_pi.reset()
+        self.path_rate.reset()

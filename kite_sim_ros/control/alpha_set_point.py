@@ -1,0 +1,76 @@
+"""The angle-of-attack set point of a phase: the phase's α, shifted by the tether force
+(force_alpha.py), and with `lift_hold` grown or shrunk so that the lift along the tether stays
+as the turn's bank and the airspeed change; within the phase's α limits.
+
+Why the lift hold: in reel-in the tether force is the small difference between the lift and
+the weight's pull along the tether (about 580 N of lift less 280 N of weight at 60° elevation
+for 300 N), so the 10 % the force may lose are 5 % of the lift. A turn banked 30° tilts 13 %
+of the lift off the tether, and turning up the kite loses a third of its airspeed, half its
+lift: the force limiter's feedback alone comes too late. With C_L ∝ α − α_0, the set point
+α_0 + (α − α_0) · (v̄/v)² / cos φ keeps the lift's component along the tether where the slow
+airspeed v̄ (filtered over `airspeed_time`) had it; the winch still sets the mean through v̄.
+
+A new phase never starts with less α than the last had: the force limiter's integral takes up
+the difference and winds it off as the new limits allow, rather than a step down in α that the
+tether force would follow at once (the change from the transition to the reel-in dropped the
+force to 175 N). A step up is what the start of the reel-out wants. `calc_output` is pure, `update` commits the step. The
+phase settings `p` are the autopilot's PhaseSettings (alpha_deg, alpha_min_deg, alpha_max_deg,
+force_alpha, lift_hold).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .force_alpha import ForceAlphaLimiter, clip
+
+MIN_BANK_COSINE = 0.5      # the bank's part stops growing at 60 deg of bank (twice the lift)
+
+
+@dataclass(frozen=True)
+class LiftHoldSettings:
+    enabled: bool = False
+    airspeed_time: float = field(default=5.0, metadata={"gt": 0.0})   # s, the filter of v̄
+    max_gain: float = field(default=2.5, metadata={"ge": 1.0})        # on α − α_0
+
+
+class AlphaSetPoint:
+    def __init__(self, zero_lift_alpha_deg: float):
+        self.zero_lift_alpha_deg = zero_lift_alpha_deg
+        self.limiter = ForceAlphaLimiter()
+        self.slow_airspeed: float | None = None      # v̄, m/s (None: not holding the lift)
+        self.alpha_deg: float | None = None          # the last step's force-shifted α
+
+    @staticmethod
+    def _span(p) -> tuple[float, float]:
+        return p.alpha_min_deg - p.alpha_deg, p.alpha_max_deg - p.alpha_deg
+
+    def _advance(self, p, force, airspeed, bank, f_low, f_high, dt, new_phase):
+        span = self._span(p)
+        limiter = self.limiter
+        if new_phase and self.alpha_deg is not None:      # no less α than the last phase's
+            wanted = clip(self.alpha_deg - p.alpha_deg, 0.0, max(span[1], 0.0))
+            limiter = ForceAlphaLimiter(wanted - limiter.proportional(p.force_alpha, force, f_low,
+                                                                      f_high))
+        shift, integral = limiter.advance(p.force_alpha, force, f_low, f_high, dt, span)
+        alpha = p.alpha_deg + shift
+        slow, held = None, alpha
+        if p.lift_hold.enabled:
+            held_speed = airspeed if new_phase or self.slow_airspeed is None else self.slow_airspeed
+            gain = (held_speed / max(airspeed, 1.0)) ** 2 / max(math.cos(bank), MIN_BANK_COSINE)
+            a0 = self.zero_lift_alpha_deg
+            held = a0 + (alpha - a0) * min(gain, p.lift_hold.max_gain)
+            slow = held_speed + (1.0 - math.exp(-dt / p.lift_hold.airspeed_time)) * (airspeed - held_speed)
+        return math.radians(clip(held, p.alpha_min_deg, p.alpha_max_deg)), (integral, slow, alpha)
+
+    def calc_output(self, p, force: float, airspeed: float, bank: float, f_low: float,
+                    f_high: float, dt: float, new_phase: bool = False) -> float:
+        """This step's α set point (rad); `new_phase`: the first step of another phase."""
+        return self._advance(p, force, airspeed, bank, f_low, f_high, dt, new_phase)[0]
+
+    def update(self, p, force: float, airspeed: float, bank: float, f_low: float,
+               f_high: float, dt: float, new_phase: bool = False) -> None:
+        """Commit this step (same arguments as calc_output)."""
+        integral, self.slow_airspeed, self.alpha_deg = self._advance(
+            p, force, airspeed, bank, f_low, f_high, dt, new_phase)[1]
+        self.limiter = ForceAlphaLimiter(integral)

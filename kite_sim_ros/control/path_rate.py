@@ -1,0 +1,53 @@
+"""The angular velocity of the flight path on the wind-window sphere (world frame, rad/s): the
+turn of the velocity along the sphere about the tether direction e_r, from successive control
+steps, plus the rotation that following the sphere itself takes, e_r × v_t / r.
+
+Why: a damper on the raw body rates opposes every turn. A kite turning on the sphere yaws and
+pitches with its path (in a banked turn q ≈ χ̇ sin φ, r ≈ χ̇ cos φ), so dampers on q and r push
+the elevator and rudder against the turn: sideslip builds up as the kite rolls in, the roll
+turns it into a loss of α (α̇ ≈ q − p β), and the tether force drops. Damping the body rates
+relative to the path's leaves the turn alone and still damps the kite's own oscillations. Only
+the motion along the sphere counts: the radial motion (the kite bouncing on the tether's
+stretch at about 1 Hz) is an oscillation the pitch damper must keep damping.
+`calc_output` is pure, `update` commits the step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _tangential(position, velocity):
+    e_r = position / np.linalg.norm(position)
+    return e_r, velocity - (velocity @ e_r) * e_r
+
+
+class PathRate:
+    def __init__(self, filter_time: float = 0.05):
+        if not filter_time > 0.0:
+            raise ValueError(f"PathRate: filter_time must be > 0 (got {filter_time})")
+        self.filter_time = filter_time
+        self.reset()
+
+    def reset(self) -> None:
+        self.tangential: np.ndarray | None = None    # the last step's tangential velocity
+        self.turn_rate = 0.0                          # filtered, rad/s about e_r
+
+    def _advance(self, position, velocity, dt: float) -> tuple[float, np.ndarray]:
+        e_r, v_t = _tangential(np.asarray(position, float), np.asarray(velocity, float))
+        speed2 = float(v_t @ v_t)
+        turn_rate = self.turn_rate
+        if self.tangential is not None and speed2 > 0.0:
+            raw = float(np.cross(self.tangential, v_t) @ e_r) / (speed2 * dt)
+            turn_rate += (1.0 - math.exp(-dt / self.filter_time)) * (raw - turn_rate)
+        return turn_rate, v_t
+
+    def calc_output(self, position, velocity, dt: float) -> np.ndarray:
+        """This step's angular velocity of the path (world frame)."""
+        turn_rate, v_t = self._advance(position, velocity, dt)
+        e_r = np.asarray(position, float) / np.linalg.norm(position)
+        return turn_rate * e_r + np.cross(e_r, v_t) / np.linalg.norm(position)
+
+    def update(self, position, velocity, dt: float) -> None:
+        self.turn_rate, self.tangential = self._advance(position, velocity, dt)
