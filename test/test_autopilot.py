@@ -1,12 +1,13 @@
 """The autopilot (issue 9): guidance geometry and signs, the flight path controller's signs and
 anti-windup, the planner's and the cycle's state transitions, the cycle statistics; and, flown
 on the simulator, thesis cases 3 and 4 and five pumping cycles."""
+import functools
 import math
 
 import numpy as np
 import pytest
 
-from kite_sim_ros.analysis.cycles import cycle_statistics
+from kite_sim_ros.analysis.cycles import BAND_MARGIN, CYCLE_PHASES, cycle_statistics
 from kite_sim_ros.control.autopilot import Autopilot, AutopilotSettings, CycleSettings
 from kite_sim_ros.control.figure_eight import FigureEightPlanner, FigureEightSettings
 from kite_sim_ros.control.flight_path import (PI, FlightPathController, PIGains, bearing,
@@ -176,7 +177,9 @@ def test_autopilot_settings_errors_name_the_file_and_field(tmp_path):
 
 # --- flown on the simulator ---------------------------------------------------------------------
 
+@functools.lru_cache(maxsize=None)
 def _flight(name, duration=None):
+    """A scenario flown once per test session (the tests only read the summary)."""
     from kite_sim_ros.sim.runner import run_scenario
     from kite_sim_ros.sim.scenario import load_scenario
     return run_scenario(load_scenario(name), out=None, duration=duration)
@@ -202,6 +205,36 @@ def test_five_pumping_cycles_each_gain_energy_and_reel_in_costs_under_a_quarter(
         assert c["energy_net"] > 0.0
         assert c["reel_in_fraction"] < 0.25
         assert 320.0 < c["length_min"] and c["length_max"] < 520.0
+        # the winch controller's force controllers are in charge in every phase of the cycle
+        for phase in CYCLE_PHASES:
+            assert c[f"time_force_controlled_{phase}"] > 0.0, phase
+
+
+def _band(phase):
+    """[f_low − 10 %, f_high + 10 %] of a phase, from the scenario's autopilot settings."""
+    from kite_sim_ros.sim.scenario import load_scenario
+    settings = load_scenario("pumping_cycles").autopilot
+    w, c = getattr(settings, phase).winch, settings.winch_control
+    f_low = w.f_low if w.f_low is not None else c.f_low
+    f_high = w.f_high if w.f_high is not None else c.f_high
+    return (1.0 - BAND_MARGIN) * f_low, (1.0 + BAND_MARGIN) * f_high
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "docs/force_band.md: the reel-in turns and the start of each reel-out still dip to 0.83 "
+    "f_low for 0.2-0.6 s (the alpha loop lags its set point by 1-1.5 deg in the slow turns, "
+    "the winch reels in at its 5 m/s limit), about 2.4 s a cycle outside the band"))
+def test_the_tether_force_stays_in_its_band_while_the_force_controllers_are_active():
+    cycles = _flight("pumping_cycles")["cycles"]
+    for c in cycles[:5]:
+        for phase in CYCLE_PHASES:
+            low, high = _band(phase)
+            # the statistics hold each step to the limits in use then (rising to a new phase's
+            # at the autopilot's force_limit_rate); the phase's own limits bound them
+            assert c[f"time_outside_band_{phase}"] == 0.0, phase
+            assert c[f"force_max_active_{phase}"] <= high, phase
+            if phase == "reel_in":
+                assert c[f"force_min_active_{phase}"] >= low
 
 
 def test_a_recorded_pumping_cycle_is_drawn_and_tabulated_from_its_bag(tmp_path):
