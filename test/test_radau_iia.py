@@ -213,7 +213,10 @@ def test_at_tight_tolerance_it_flies_radau5odes_trajectory():
 
 
 def test_it_keeps_step_size_jacobian_and_factorisation_between_calls():
-    _, history = fly(SolverSettings(name="radau_iia"), 4.0)
+    # tolerances at which steady flight allows steps longer than the 20 ms control step, so a
+    # step size lost at a call's end would show (the default 1e-7 takes about 1.4 steps a call)
+    loose = SolverSettings(name="radau_iia", rtol=1e-6, atol_position=1.8e-3, atol_velocity=3e-5)
+    _, history = fly(loose, 4.0)
     steady = history[100:]                   # after the launch transient
     assert not any(o.solver.failed or o.solver.retries for o in steady)
     # one step spans the control step: h persists across calls, no remnant step at a call's end
