@@ -2,6 +2,7 @@
 """Generate the full-envelope aero tables of a kite from its geometry (thesis §5.2, MODEL.md §3).
 
     python scripts/generate_aero_tables.py KITE [--jobs N] [--step DEG] [--surfaces wing ht vt]
+    python scripts/generate_aero_tables.py KITE --from-polars    # re-join the committed polars
 
 Needs the optional tools: `pip install .[aero]` (NeuralFoil, AeroSandbox). Per surface:
 
@@ -13,8 +14,9 @@ Needs the optional tools: `pip install .[aero]` (NeuralFoil, AeroSandbox). Per s
    C_Lmax. The VT is analysed with its mirror image (span 2h), as the thesis did; its
    coefficients act on the single fin's area. Flow: 35 m/s at sea level (ISA: rho 1.225,
    nu 1.46e-5; the thesis' XFLR5 runs used nu 1.5e-5), moment reference the quarter-MAC point;
-3. beyond that, Kirke's post-stall correlation with the finite-AR factors, joined by a periodic
-   cubic spline and sampled at 1024 angles (kite_sim_ros.model.aero.full_envelope_table).
+3. the polar between its stall points (past them the lifting line has no unique solution), and
+   from 5° beyond its range Kirke's post-stall correlation with the finite-AR factors, joined by
+   a monotone cubic (PCHIP) and sampled at 1024 angles (kite_sim_ros.model.aero.full_envelope_table).
 
 Writes config/aero/<kite>_<surface>_polar.csv (the lifting-line points), config/aero/
 <kite>_<surface>.csv (the table the simulator reads) and docs/aero/<kite>_aero_tables.png.
@@ -31,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from kite_sim_ros.io.aero_files import write_aero_csv
+from kite_sim_ros.io.aero_files import read_aero_csv, write_aero_csv
 from kite_sim_ros.io.kite_files import load_kite
-from kite_sim_ros.model.aero import full_envelope_table
+from kite_sim_ros.model.aero import attached_flow_points, full_envelope_table
 from kite_sim_ros.model.geometry import aspect_ratio
 from kite_sim_ros.paths import config_dir
 
@@ -41,9 +43,9 @@ VELOCITY = 35.0            # m/s, the thesis' XFLR5 LLT runs
 ALPHA_RANGE = (-25.0, 25.0)
 SPANWISE_RESOLUTION = 8
 # Past stall IPOPT may find no solution; such a point is left out, as XFLR5's LLT leaves out
-# unconverged points. (Past stall the lifting line is also no longer resolution-converged:
-# AP2 wing at 17°, C_L 1.46 / 1.43 / 1.25 with 8 / 12 / 16 strips. Ending the polar at stall
-# does not help: Kirke's C_L 5° further on is then so much lower that the join gets steeper.)
+# unconverged points. The points it does find past stall are kept in the polar file but not used
+# in the table: they depend on the number of strips (AP2 wing at 17°, C_L 1.46 / 1.43 / 1.25 with
+# 8 / 12 / 16 strips); see model.aero.attached_flow_points.
 SURFACE_TITLES = {"wing": "wing", "ht": "horizontal tail", "vt": "vertical tail"}
 
 
@@ -127,13 +129,13 @@ def lifting_line_polars(kite_name: str, surfaces, step: float, jobs: int) -> dic
     return polars
 
 
-def provenance(kite, surface: str, polar_only: bool) -> list[str]:
-    """Header lines: generator, inputs and tool versions, so a table says where it came from."""
+def provenance(kite, surface: str) -> list[str]:
+    """Header lines of a polar: generator, inputs and tool versions, so it says where it came from."""
     import aerosandbox
     import neuralfoil
     import scipy
     s = getattr(kite, surface)
-    lines = [
+    return [
         f"generator: scripts/generate_aero_tables.py (kite_sim_ros); kite {kite.name}, "
         f"surface {surface} ({SURFACE_TITLES[surface]})",
         f"airfoil: {s.airfoil}" + (" (stand-in for the unpublished FDD14)"
@@ -148,34 +150,63 @@ def provenance(kite, surface: str, polar_only: bool) -> list[str]:
         f"versions: aerosandbox {aerosandbox.__version__}, neuralfoil {neuralfoil.__version__}, "
         f"numpy {np.__version__}, scipy {scipy.__version__}",
     ]
-    if not polar_only:
-        lines.append(f"post-stall: Kirke, camber {s.camber_pct} %, AR {aspect_ratio(kite, surface)}"
-                     f" (MODEL.md §3); periodic cubic spline; uniform samples over [-180, 180]")
-    return lines
+
+
+def post_stall_provenance(kite, surface: str) -> str:
+    """The header line a table adds to its polar's: how the polar was joined to the post-stall model."""
+    import scipy
+    s = getattr(kite, surface)
+    return (f"post-stall: the polar between its stall points; Kirke from 5 deg beyond its range, "
+            f"camber {s.camber_pct} %, AR {aspect_ratio(kite, surface)} (MODEL.md §3); PCHIP "
+            f"(scipy {scipy.__version__}) through the joined points; uniform samples over [-180, 180]")
 
 
 def plot_tables(kite, tables: dict, polars: dict, path: Path) -> None:
-    """C_L, C_D, C_M of every surface against α, like thesis Fig 5.5."""
+    """C_L, C_D, C_M of every surface against α, like thesis Fig 5.5, and the same within ±40°
+    with the lifting-line points: filled where the table uses them, open past stall."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(3, 1, figsize=(8, 10), sharex=True)
+    fig, axes = plt.subplots(3, 2, figsize=(13, 10), sharex="col")
     colours = {"wing": "tab:red", "ht": "tab:green", "vt": "tab:blue"}
     for surface, table in tables.items():
         alpha, *polar = polars[surface]
-        for ax, values, raw, label in zip(axes, (table.cl, table.cd, table.cm), polar,
-                                          ("$C_L$", "$C_D$", "$C_M$")):
-            ax.plot(table.alpha_deg, values, color=colours[surface], label=SURFACE_TITLES[surface])
-            ax.plot(alpha, raw, ".", color=colours[surface], markersize=3)
-            ax.set_ylabel(label)
-            ax.grid(True, alpha=0.3)
-    axes[0].legend()
-    axes[0].set_title(f"{kite.name}: full-envelope 3D coefficients (dots: lifting line)")
-    axes[-1].set_xlabel("angle of attack α [deg]")
-    axes[-1].set_xticks(range(-180, 181, 30))
+        used = np.zeros(len(alpha), bool)
+        used[attached_flow_points(polar[0])] = True
+        for row, values, raw, label in zip(axes, (table.cl, table.cd, table.cm), polar,
+                                           ("$C_L$", "$C_D$", "$C_M$")):
+            for ax in row:
+                ax.plot(table.alpha_deg, values, color=colours[surface], label=SURFACE_TITLES[surface])
+                ax.set_ylabel(label)
+                ax.grid(True, alpha=0.3)
+            row[1].plot(alpha[used], raw[used], ".", color=colours[surface], markersize=4)
+            row[1].plot(alpha[~used], raw[~used], "o", mfc="none", color=colours[surface], markersize=4)
+    axes[0, 0].legend()
+    axes[0, 0].set_title(f"{kite.name}: full-envelope 3D coefficients")
+    axes[0, 1].set_title("within ±40°: lifting line used (dots), past stall not used (circles)")
+    axes[-1, 0].set_xlabel("angle of attack α [deg]")
+    axes[-1, 0].set_xticks(range(-180, 181, 60))
+    axes[-1, 1].set_xlabel("angle of attack α [deg]")
+    axes[-1, 1].set_xlim(-40, 40)
+    for ax, name in zip(axes[:, 1], ("cl", "cd", "cm")):      # y range of what is in view
+        near = [getattr(t, name)[np.abs(t.alpha_deg) <= 40] for t in tables.values()]
+        low, high = min(v.min() for v in near), max(v.max() for v in near)
+        ax.set_ylim(low - 0.05 * (high - low), high + 0.05 * (high - low))
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+
+
+def read_polars(kite, surfaces, folder: Path):
+    """The lifting-line points and header lines of polars written before (for --from-polars)."""
+    polars, headers = {}, {}
+    for surface in surfaces:
+        path = folder / f"{kite.name}_{surface}_polar.csv"
+        polar = read_aero_csv(path, full_range=False)
+        polars[surface] = (polar.alpha_deg, polar.cl, polar.cd, polar.cm)
+        headers[surface] = [line[2:].rstrip("\n") for line in path.read_text().splitlines()
+                            if line.startswith("# ")]
+    return polars, headers
 
 
 def main(argv=None) -> int:
@@ -185,27 +216,32 @@ def main(argv=None) -> int:
     parser.add_argument("--step", type=float, default=1.0, help="lifting-line angle step (deg)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=None, help="folder for the CSVs (config/aero)")
+    parser.add_argument("--from-polars", action="store_true",
+                        help="join the polars already in the folder again (after a change to the "
+                             "post-stall join), without the lifting line")
     args = parser.parse_args(argv)
-    try:
-        import aerosandbox  # noqa: F401
-        import neuralfoil  # noqa: F401
-    except ImportError as e:
-        print(f"generate_aero_tables: needs the aero extra (pip install .[aero]): {e}", file=sys.stderr)
-        return 2
     kite = load_kite(args.kite, check_tables=False)
     out = args.out or config_dir() / "aero"
-    print(f"{kite.name}: lifting-line polars of {', '.join(args.surfaces)} on {args.jobs} processes")
-    polars = lifting_line_polars(args.kite, args.surfaces, args.step, args.jobs)
+    if args.from_polars:
+        polars, headers = read_polars(kite, args.surfaces, out)
+    else:
+        try:
+            import aerosandbox  # noqa: F401
+            import neuralfoil  # noqa: F401
+        except ImportError as e:
+            print(f"generate_aero_tables: needs the aero extra (pip install .[aero]): {e}", file=sys.stderr)
+            return 2
+        print(f"{kite.name}: lifting-line polars of {', '.join(args.surfaces)} on {args.jobs} processes")
+        polars = lifting_line_polars(args.kite, args.surfaces, args.step, args.jobs)
+        headers = {s: provenance(kite, s) for s in args.surfaces}
+        for surface in args.surfaces:
+            write_aero_csv(out / f"{kite.name}_{surface}_polar.csv", *polars[surface], headers[surface])
     tables = {}
     for surface in args.surfaces:
         s = getattr(kite, surface)
-        alpha, cl, cd, cm = polars[surface]
-        write_aero_csv(out / f"{kite.name}_{surface}_polar.csv", alpha, cl, cd, cm,
-                       provenance(kite, surface, polar_only=True))
-        tables[surface] = full_envelope_table(alpha, cl, cd, cm, s.camber_pct, aspect_ratio(kite, surface))
-        t = tables[surface]
+        tables[surface] = t = full_envelope_table(*polars[surface], s.camber_pct, aspect_ratio(kite, surface))
         write_aero_csv(out / f"{kite.name}_{surface}.csv", t.alpha_deg, t.cl, t.cd, t.cm,
-                       provenance(kite, surface, polar_only=False))
+                       headers[surface] + [post_stall_provenance(kite, surface)])
         print(f"  wrote {out / f'{kite.name}_{surface}.csv'}")
     figure = Path(__file__).resolve().parent.parent / "docs" / "aero" / f"{kite.name}_aero_tables.png"
     plot_tables(kite, tables, polars, figure)

@@ -10,7 +10,7 @@ from kite_sim_ros.io.aero_files import (read_aero_csv, read_xflr5_polar, surface
                                         write_aero_csv)
 from kite_sim_ros.io.kite_files import load_kite
 from kite_sim_ros.io.schema import ConfigError
-from kite_sim_ros.model.aero import (aero_lookup, finite_aspect_ratio_factors,
+from kite_sim_ros.model.aero import (aero_lookup, attached_flow_points, finite_aspect_ratio_factors,
                                      full_envelope_table, kirke_2d, post_stall_coefficients)
 from kite_sim_ros.model.geometry import aspect_ratio
 from kite_sim_ros.paths import config_dir
@@ -66,17 +66,7 @@ def test_kirke_drag_is_never_a_thrust_and_lift_mirrors(camber):
         np.testing.assert_allclose(cd, cd[::-1], atol=1e-12)
 
 
-# The lifting line's own points past stall fall faster than 0.05 per 0.35° sample: AP2 wing
-# C_L 1.32 -> 1.17 from 19° to 20°, SGS wing and HT alike. There the lifting line is not
-# resolution-converged either (see README); the joins below are not the cause.
-STALL_COLLAPSE = {("ap2", "wing"): "lifting line C_L 1.32 -> 1.17 from 19 to 20 deg",
-                  ("sgs136", "wing"): "lifting line stall break near 19 deg",
-                  ("sgs136", "ht"): "lifting line stall break near 19.5 deg"}
-
-
-@pytest.mark.parametrize("kite,surface", [
-    pytest.param(k, s, marks=pytest.mark.xfail(strict=True, reason=STALL_COLLAPSE[k, s]))
-    if (k, s) in STALL_COLLAPSE else (k, s) for k, s in SURFACES])
+@pytest.mark.parametrize("kite,surface", SURFACES)
 def test_tables_have_no_jump_above_0_05_anywhere(tables, kite, surface):
     table = tables[kite, surface]
     assert np.abs(np.diff(table.cl)).max() <= 0.05
@@ -84,17 +74,42 @@ def test_tables_have_no_jump_above_0_05_anywhere(tables, kite, surface):
 
 
 @pytest.mark.parametrize("kite,surface", SURFACES)
-def test_joins_to_the_post_stall_model_add_no_jump_and_the_table_closes(tables, kite, surface):
+def test_tables_have_1024_samples_no_thrust_and_close_at_180_deg(tables, kite, surface):
     table = tables[kite, surface]
-    polar = read_aero_csv(AERO / f"{kite}_{surface}_polar.csv", full_range=False)
     assert len(table.alpha_deg) == 1024
-    # every pair of samples beyond the lifting-line points: the spline joins, Kirke, ±180°
-    beyond = (table.alpha_deg[1:] > polar.alpha_deg[-1]) | (table.alpha_deg[:-1] < polar.alpha_deg[0])
-    assert np.abs(np.diff(table.cl))[beyond].max() <= 0.05
-    assert np.abs(np.diff(table.cd))[beyond].max() <= 0.05
     assert np.all(table.cd >= 0)
     # -180° and 180° are the same angle.
     assert table.cl[0] == table.cl[-1] and table.cd[0] == table.cd[-1] and table.cm[0] == table.cm[-1]
+
+
+@pytest.mark.parametrize("kite,surface", SURFACES)
+def test_the_table_follows_the_polar_to_stall_and_never_lifts_more_past_it(tables, kite, surface):
+    table = tables[kite, surface]
+    polar = read_aero_csv(AERO / f"{kite}_{surface}_polar.csv", full_range=False)
+    low, high = np.argmin(polar.cl), np.argmax(polar.cl)
+    attached = slice(low, high + 1)
+    for got, want in zip(lookup_all(table, polar.alpha_deg[attached]),
+                         (polar.cl[attached], polar.cd[attached], polar.cm[attached])):
+        np.testing.assert_allclose(got, want, atol=2e-3)     # linear between 0.35° samples
+    # past the stall points the lift falls away on both sides (no second, spline-made maximum)
+    a = table.alpha_deg
+    assert table.cl[(a > polar.alpha_deg[high]) & (a < 90.0)].max() <= polar.cl[high] + 1e-12
+    assert table.cl[(a < polar.alpha_deg[low]) & (a > -90.0)].min() >= polar.cl[low] - 1e-12
+    # the lifting line's points past stall (strip-count dependent) are not what the table holds
+    past = np.arange(len(polar.alpha_deg)) > high
+    if past.any():
+        assert np.abs(lookup_all(table, polar.alpha_deg[past])[0] - polar.cl[past]).max() > 0.05
+
+
+def lookup_all(table, alpha_deg):
+    """C_L, C_D, C_M arrays at the given angles."""
+    return np.array([lookup(table, float(x)) for x in alpha_deg]).T
+
+
+def test_a_polar_without_an_attached_flow_range_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="attached-flow"):
+        attached_flow_points(np.linspace(1.0, -1.0, 21))          # lift falling with α
+    assert attached_flow_points([0.0, -0.5, 0.0, 1.0, 1.3, 1.1]) == slice(1, 5)
 
 
 @pytest.mark.parametrize("kite,surface", [(k, s) for k, s in SURFACES if s != "wing"])
@@ -267,3 +282,15 @@ def test_table_with_text_in_a_cell_names_the_line(tmp_path):
     with pytest.raises(ConfigError) as info:
         read_aero_csv(path)
     assert info.value.line == 101
+
+
+def test_a_polar_whose_lift_only_falls_is_refused_naming_the_file(tmp_path):
+    import dataclasses
+    alpha = np.arange(-10.0, 11.0, 1.0)
+    path = tmp_path / "falling_polar.csv"
+    write_aero_csv(path, alpha, -0.1 * alpha, 0.01 + 0 * alpha, 0 * alpha, header_lines=["test"])
+    kite = load_kite("ap2")
+    broken = dataclasses.replace(kite, ht=dataclasses.replace(kite.ht, aero_table=str(path)))
+    with pytest.raises(ConfigError, match="attached-flow") as info:
+        surface_table(broken, "ht")
+    assert info.value.path == str(path)

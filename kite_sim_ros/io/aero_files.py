@@ -112,6 +112,9 @@ def surface_table(kite: KiteDefinition, surface: str) -> AeroTable:
     path = Path(s.aero_table)
     if path.name.endswith("_polar.csv") or path.suffix in (".txt", ".dat"):
         polar = read_aero_csv(path, full_range=False) if path.suffix == ".csv" else read_xflr5_polar(path)
-        return full_envelope_table(polar.alpha_deg, polar.cl, polar.cd, polar.cm,
-                                   s.camber_pct, aspect_ratio(kite, surface))
+        try:
+            return full_envelope_table(polar.alpha_deg, polar.cl, polar.cd, polar.cm,
+                                       s.camber_pct, aspect_ratio(kite, surface))
+        except ValueError as e:
+            raise ConfigError(path, "cl", str(e)) from None
     return read_aero_csv(path)

@@ -1,9 +1,10 @@
 """Full-envelope aerodynamic tables of one surface (MODEL.md §3, thesis eq 5.5-5.12).
 
 A table is C_L, C_D, C_M at N equally spaced angles over [-180°, 180°] (both ends, the same
-physical angle, hold the same values). Inside the range of a 3D polar (lifting line or XFLR5)
-the polar is used; beyond (table end + 5°) Kirke's post-stall correlation with the finite-AR
-factors; a periodic cubic interpolating spline through the joined points bridges the gaps.
+physical angle, hold the same values). The 3D polar (lifting line or XFLR5) is used between its
+stall points; beyond the polar's range (its end + 5°) Kirke's post-stall correlation with the
+finite-AR factors; a shape-preserving cubic interpolating spline through the joined points
+bridges the gaps: from stall to Kirke, and across ±180°.
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import PchipInterpolator
 
 TABLE_SIZE = 1024          # samples over [-180°, 180°] (thesis §5.2.3)
 POST_STALL_GAP_DEG = 5.0   # Kirke starts 5° beyond the end of the 3D polar
@@ -72,20 +73,40 @@ def post_stall_knots(alpha_min: float, alpha_max: float):
     return negative, positive
 
 
+def attached_flow_points(cl) -> slice:
+    """The points of a 3D polar from its C_L minimum to its C_L maximum (its two stall points).
+
+    Beyond them a lifting line has no unique solution: with the sections' lift falling, the
+    circulation can stall in cells, and the solution depends on the number of strips (AP2 wing
+    at 17°: C_L 1.46 / 1.43 / 1.25 with 8 / 12 / 16 strips) and collapses faster than any
+    wing does (1.32 -> 1.17 from 19° to 20°).
+    """
+    cl = np.asarray(cl, float)
+    low, high = int(np.argmin(cl)), int(np.argmax(cl))
+    if high - low < 2:
+        raise ValueError("the polar has no attached-flow range (its C_L maximum is not above "
+                         "its minimum at a larger angle)")
+    return slice(low, high + 1)
+
+
 def full_envelope_table(alpha_deg, cl, cd, cm, camber_pct: float, aspect_ratio: float,
                         size: int = TABLE_SIZE) -> AeroTable:
     """Join a 3D polar with Kirke's post-stall model and sample it over [-180°, 180°] (§5.2.3).
 
-    Where Kirke's formula holds on its own (beyond a knot of the join) the samples are the
-    formula's values; the periodic cubic spline through all joined points fills the gaps between
-    the polar and the correlation, and across ±180° where the two branches of the correlation
-    meet.
+    The polar's points between its stall points are kept; Kirke's correlation starts 5° beyond
+    the polar's range, as in the thesis (its polars ended at ±25°, Kirke from ±30°). Where the
+    formula holds on its own (beyond a knot of the join) the samples are its values; elsewhere a
+    PCHIP (monotone piecewise cubic, Fritsch-Carlson) through all joined points. A C² cubic
+    spline would overshoot across the stall-to-Kirke bridge (the AP2 fin's C_L would rise 1 %
+    above its C_Lmax past stall); PCHIP makes no new extremum and keeps the table continuous,
+    across ±180° too, where the two branches of the correlation meet.
     """
     alpha_deg = np.asarray(alpha_deg, float)
     negative, positive = post_stall_knots(alpha_deg[0], alpha_deg[-1])
-    knots = np.concatenate([negative, alpha_deg, positive])
+    attached = attached_flow_points(cl)
+    knots = np.concatenate([negative, alpha_deg[attached], positive])
     values = [np.concatenate([post_stall_coefficients(negative, camber_pct, aspect_ratio)[k],
-                              np.asarray(c, float),
+                              np.asarray(c, float)[attached],
                               post_stall_coefficients(positive, camber_pct, aspect_ratio)[k]])
               for k, c in enumerate((cl, cd, cm))]
     # Close the circle: one knot at -180° (= +180°) at the mean of the two branches' limits.
@@ -98,9 +119,10 @@ def full_envelope_table(alpha_deg, cl, cd, cm, camber_pct: float, aspect_ratio: 
                  ((samples >= positive[0]) & (samples <= positive[-1]))
     out = []
     for k in range(3):
-        spline = CubicSpline(knots, np.concatenate([[wrap[k]], values[k], [wrap[k]]]),
-                             bc_type="periodic")
-        out.append(np.where(in_formula, formula[k], spline(samples)))
+        spline = PchipInterpolator(knots, np.concatenate([[wrap[k]], values[k], [wrap[k]]]))
+        column = np.where(in_formula, formula[k], spline(samples))
+        column[[0, -1]] = wrap[k]        # the same angle: the knot's value, without rounding
+        out.append(column)
     return AeroTable(samples, *out)
 
 
