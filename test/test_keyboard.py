@@ -93,6 +93,13 @@ def test_keys_typed_in_a_terminal_move_the_elevator_of_a_running_sim():
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.02)
 
+    def spin_until(condition, seconds):
+        """Spin until condition() holds (discovery and a loaded machine take their time)."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not condition():
+            executor.spin_once(timeout_sec=0.02)
+        return condition()
+
     def screen():
         return subprocess.run(tmux + ["capture-pane", "-p", "-t", "pilot"], capture_output=True,
                               text=True).stdout
@@ -102,13 +109,15 @@ def test_keys_typed_in_a_terminal_move_the_elevator_of_a_running_sim():
             assert sim.poll() is None, sim.stderr.read()
             spin(0.5)
         assert "airspeed" in screen() and "nan m/s" not in screen(), screen()
-        spin(1.0)
-        assert elevator and abs(elevator[-1]) < 1e-9                  # the keyboard holds neutral
+        assert spin_until(lambda: elevator, 20.0), "no /surfaces/state"
+        spin(0.5)
+        assert abs(elevator[-1]) < 1e-9                               # the keyboard holds neutral
         for _ in range(4):
             subprocess.run(tmux + ["send-keys", "-t", "pilot", "Up"], check=True)
             spin(0.05)
-        spin(0.4)
         expected = 4 * 0.1 * math.radians(30.0)                       # four steps of the AP2's 30°
+        spin_until(lambda: abs(elevator[-1] - expected) < 0.05 * expected, 5.0)
+        spin(0.2)                                                     # and stays there
         assert elevator[-1] == pytest.approx(expected, rel=0.05)
         assert "elevator +12.0 deg" in screen()
         subprocess.run(tmux + ["send-keys", "-t", "pilot", "x"], check=True)
