@@ -182,9 +182,11 @@ def test_the_coloured_differences_of_air_and_drag_forces_equal_plain_ones(flying
     # through the wind shear, 1e-4 N/m on 1e3 N) is judged against a thousandth of the strongest:
     # no difference quotient resolves it to 1e-6 of itself, roundoff being ε|F| / (h |∂F|)
     # (the reference itself moves by 1e-5 of such a column between h = 1e-5 and 3e-5).
+    # For the same reason the velocity columns take h = 1e-4 m/s: at 1e-5 the reference's own
+    # roundoff is ~2e-6 of a column (it differs by that from itself at 1e-4 and 1e-3, which agree).
     x_columns, v_columns = list(range(n3)) + [2 * n3], list(range(n3, 2 * n3)) + [2 * n3 + 1]
     fx = central_jacobian(soft_accelerations, y, x_columns, 1e-5)
-    fv = central_jacobian(soft_accelerations, y, v_columns, 1e-5)
+    fv = central_jacobian(soft_accelerations, y, v_columns, 1e-4)
     assert column_relative_error(sx, fx, floor=1e-3) < 1e-6
     assert column_relative_error(sv, fv, floor=1e-3) < 1e-6
     assert np.abs(sx[:3 * ko, 3 * ko:]).max() > 0          # the last segment's drag reaches tp(n-1)
@@ -238,6 +240,23 @@ def test_abrupt_aileron_steps_neither_fail_nor_lose_accuracy():
     assert np.ptp([o.body_rates[0] for o in history]) > 1.0       # the steps do shake the kite
     deviation = max(np.linalg.norm(a.position - b.position) for a, b in zip(history, reference))
     assert deviation < 0.01
+
+
+def manoeuvre(t):
+    """scripts/benchmark.py's manoeuvre: rolling reversals every second while reeling out."""
+    return Inputs(aileron=math.radians(10.0) * (1 if int(t) % 2 == 0 else -1),
+                  elevator=math.radians(-2.0), winch_speed=2.0)
+
+
+@pytest.mark.parametrize("command", [lambda t: Inputs(), manoeuvre], ids=["case 1", "manoeuvre"])
+def test_default_tolerances_stay_within_a_centimetre_of_the_tight_reference_for_60_s(command):
+    _, history = fly(SolverSettings(name="radau_iia"), 60.0, command)
+    _, reference = fly(SolverSettings(name="radau_iia", **TIGHT), 60.0, command)
+    assert not any(o.solver.failed for o in history)
+    for particle in (0, 2):                  # m0 at the cg and m2 at the right wing tip
+        deviation = max(np.linalg.norm(a.kite_positions[particle] - b.kite_positions[particle])
+                        for a, b in zip(history, reference))
+        assert deviation < 0.01
 
 
 def test_a_slack_tether_is_flown_through():
