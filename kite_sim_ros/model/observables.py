@@ -1,52 +1,75 @@
 """What a user observes of the particle system (MODEL.md §1, §7): attitude and body rates from
 the particles, air-relative angles, kite forces and coefficients, position on the wind window,
-power. Plain numpy: evaluated once per step, not inside the solver."""
+power. Evaluated once per step, not inside the solver; the attitude functions are compiled,
+because in numpy and scipy (whose Rotation takes 0.1 ms a call) they cost several solver steps."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from numba import njit
 
 # world (wind frame: x downwind, y left, z up) from the north-east-down-like frame of the Euler
 # angles, whose north is downwind
 WORLD_FROM_NED = np.diag([1.0, -1.0, -1.0])
 
 
+@njit(cache=True)
 def orthonormal_body_frame(kite_positions: np.ndarray) -> np.ndarray:
     """World-from-body rotation from the particles (eq 5.33-5.35), orthonormalised: e_x from m4
     to m1, e_z normal to e_x and the m3→m2 span line, e_y = e_z × e_x."""
     e_x = kite_positions[1] - kite_positions[4]
-    e_x /= np.linalg.norm(e_x)
-    span = kite_positions[2] - kite_positions[3]
-    e_z = np.cross(e_x, span)
-    e_z /= np.linalg.norm(e_z)
-    return np.column_stack([e_x, np.cross(e_z, e_x), e_z])
+    e_x = e_x / np.linalg.norm(e_x)
+    e_z = np.cross(e_x, kite_positions[2] - kite_positions[3])
+    e_z = e_z / np.linalg.norm(e_z)
+    frame = np.empty((3, 3))
+    frame[:, 0] = e_x
+    frame[:, 1] = np.cross(e_z, e_x)
+    frame[:, 2] = e_z
+    return frame
 
 
+@njit(cache=True)
 def quaternion_wxyz(attitude: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix."""
-    x, y, z, w = Rotation.from_matrix(attitude).as_quat()
-    return np.array([w, x, y, z])
+    """Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (Shepperd's method: from the
+    largest of the trace and the diagonal, so no division by a small number)."""
+    m = attitude
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    k = int(np.argmax(np.array([trace, m[0, 0], m[1, 1], m[2, 2]])))
+    if k == 0:
+        q = np.array([1.0 + trace, m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
+    elif k == 1:
+        q = np.array([m[2, 1] - m[1, 2], 1.0 + 2.0 * m[0, 0] - trace, m[0, 1] + m[1, 0],
+                      m[0, 2] + m[2, 0]])
+    elif k == 2:
+        q = np.array([m[0, 2] - m[2, 0], m[0, 1] + m[1, 0], 1.0 + 2.0 * m[1, 1] - trace,
+                      m[1, 2] + m[2, 1]])
+    else:
+        q = np.array([m[1, 0] - m[0, 1], m[0, 2] + m[2, 0], m[1, 2] + m[2, 1],
+                      1.0 + 2.0 * m[2, 2] - trace])
+    q /= np.linalg.norm(q)
+    return -q if q[0] < 0.0 else q
 
 
+@njit(cache=True)
 def tait_bryan_angles(attitude: np.ndarray) -> np.ndarray:
     """Roll φ, pitch θ, yaw ψ (rad, aircraft ZYX) of FRD relative to north-east-down, with north
     = downwind x_W and down = -z_W; a kite facing upwind has ψ = ±π."""
-    yaw, pitch, roll = Rotation.from_matrix(WORLD_FROM_NED @ attitude).as_euler("ZYX")
-    return np.array([roll, pitch, yaw])
+    m = WORLD_FROM_NED @ attitude           # NED from FRD = R_z(ψ) R_y(θ) R_x(φ)
+    pitch = math.asin(max(-1.0, min(1.0, -m[2, 0])))
+    return np.array([math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0])])
 
 
+@njit(cache=True)
 def body_rates(kite_positions, kite_velocities, attitude) -> np.ndarray:
-    """p, q, r (rad/s, FRD): the ω fitting v_i - v_0 = ω × (p_i - p_0) in least squares."""
-    r = kite_positions[1:] - kite_positions[0]
-    dv = kite_velocities[1:] - kite_velocities[0]
-    # ω × r = -[r]× ω, stacked for every particle
-    a = np.zeros((3 * len(r), 3))
-    for i, (x, y, z) in enumerate(r):
-        a[3 * i:3 * i + 3] = -np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    omega, *_ = np.linalg.lstsq(a, dv.ravel(), rcond=None)
-    return attitude.T @ omega
+    """p, q, r (rad/s, FRD): the ω fitting v_i - v_0 = ω × (p_i - p_0) in least squares, from its
+    normal equations Σ(|r_i|² I - r_i r_iᵀ) ω = Σ r_i × (v_i - v_0)."""
+    normal, right = np.zeros((3, 3)), np.zeros(3)
+    for i in range(1, kite_positions.shape[0]):
+        r = kite_positions[i] - kite_positions[0]
+        normal += (r @ r) * np.eye(3) - np.outer(r, r)
+        right += np.cross(r, kite_velocities[i] - kite_velocities[0])
+    return attitude.T @ np.linalg.solve(normal, right)
 
 
 def air_relative_angles(apparent_wind, attitude):
