@@ -204,7 +204,7 @@ def read_polars(kite, surfaces, folder: Path):
         path = folder / f"{kite.name}_{surface}_polar.csv"
         polar = read_aero_csv(path, full_range=False)
         polars[surface] = (polar.alpha_deg, polar.cl, polar.cd, polar.cm)
-        headers[surface] = [line[2:].rstrip("\n") for line in path.read_text().splitlines()
+        headers[surface] = [line[2:] for line in path.read_text().splitlines()
                             if line.startswith("# ")]
     return polars, headers
 

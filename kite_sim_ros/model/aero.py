@@ -78,8 +78,8 @@ def attached_flow_points(cl) -> slice:
 
     Beyond them a lifting line has no unique solution: with the sections' lift falling, the
     circulation can stall in cells, and the solution depends on the number of strips (AP2 wing
-    at 17°: C_L 1.46 / 1.43 / 1.25 with 8 / 12 / 16 strips) and collapses faster than any
-    wing does (1.32 -> 1.17 from 19° to 20°).
+    at 17°: C_L 1.46 / 1.43 / 1.25 with 8 / 12 / 16 strips) and can collapse within a degree
+    (1.32 -> 1.17 from 19° to 20° with 8), steeper than the table's samples may step.
     """
     cl = np.asarray(cl, float)
     low, high = int(np.argmin(cl)), int(np.argmax(cl))
