@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .figure_eight import FigureEightPlanner, FigureEightSettings
 from .flight_path import FlightPathController, FlightPathGains
-from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .force_alpha import ForceAlphaGains
 from .kite_state import KiteState
 from .winch_controller import WinchControlParameters, WinchController, WinchMode
@@ -105,11 +105,6 @@ class AutopilotOutput:
     # the phase commands the winch directly) and the force limits it works to, (f_low, f_high)
     winch_mode: str = ""
     force_limits: tuple[float, float] | None = None
-
-    @property
-    def force_controlled(self) -> bool:
-        """Whether a force controller is in charge of the winch (its flip-flop set)."""
-        return self.winch_mode in FORCE_MODES
 
 
 class Autopilot:

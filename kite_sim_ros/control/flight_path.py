@@ -83,7 +83,7 @@ class FlightPathGains:
     halves the course error of a gain of 1 (13 vs 27 deg rms on the straight stretches); a
     course gain above 0.8 saturates the ailerons for longer without tracking better. The α loop
     (docs/force_band.md): with the feed-forwards and the path-relative dampers its rms error on
-    case 3 fell from 2.6 to 1.1 deg; a larger α integral gain without them oscillated."""
+    case 3 fell from 2.6 to 0.6 deg; a larger α integral gain without them oscillated."""
     course: PIGains = PIGains(kp=0.8, ki=0.1, limit=math.radians(50.0),
                                 integral_limit=math.radians(20.0))
     bank_kp: float = 3.0               # aileron rad per rad of bank error
