@@ -119,7 +119,8 @@ def test_keys_typed_in_a_terminal_move_the_elevator_of_a_running_sim():
         spin_until(lambda: abs(elevator[-1] - expected) < 0.05 * expected, 5.0)
         spin(0.2)                                                     # and stays there
         assert elevator[-1] == pytest.approx(expected, rel=0.05)
-        assert "elevator +12.0 deg" in screen()
+        # the pilot's screen shows it once kite_keyboard has the state and has redrawn
+        assert spin_until(lambda: "elevator +12.0 deg" in screen(), 5.0), screen()
         subprocess.run(tmux + ["send-keys", "-t", "pilot", "x"], check=True)
         spin(2.0)                                                     # it quits, leaving neutral
         gone = subprocess.run(tmux + ["has-session", "-t", "pilot"], capture_output=True)
