@@ -13,9 +13,9 @@ airspeed v̄ (filtered over `airspeed_time`) had it; the winch still sets the me
 A new phase never starts with less α than the last had: the force limiter's integral takes up
 the difference and winds it off as the new limits allow, rather than a step down in α that the
 tether force would follow at once (the change from the transition to the reel-in dropped the
-force to 175 N). A step up is what the start of the reel-out wants. `calc_output` is pure, `update` commits the step. The
-phase settings `p` are the autopilot's PhaseSettings (alpha_deg, alpha_min_deg, alpha_max_deg,
-force_alpha, lift_hold).
+force to 175 N). A step up is what the start of the reel-out wants. `calc_output` is pure,
+`update` commits the step. The phase settings `p` are the autopilot's PhaseSettings (alpha_deg,
+alpha_min_deg, alpha_max_deg, force_alpha, lift_hold).
 """
 from __future__ import annotations
 
