@@ -158,9 +158,9 @@ class Autopilot:
             speed, force = None, w.force
         else:
             controller = self._winch_controller(state, dt)
-            args = (state.tether_force, state.reel_out_speed, *limits)
-            speed, force = controller.calc_output(*args), None
-            mode, reported = controller.calc_mode(*args).name.lower(), limits
+            speed, winch_mode = controller.calc_output_and_mode(
+                state.tether_force, state.reel_out_speed, *limits)
+            force, mode, reported = None, winch_mode.name.lower(), limits
         return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase,
                                mode, reported)
 

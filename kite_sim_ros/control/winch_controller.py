@@ -102,10 +102,12 @@ class WinchController:
         v_set_pc switches the force controllers off and is tracked instead of the law."""
         return self._advance(force, v_act, f_low, f_high, v_set_pc).v_set
 
-    def calc_mode(self, force: float, v_act: float, f_low: float | None = None,
-                  f_high: float | None = None, v_set_pc: float | None = None) -> WinchMode:
-        """The channel this step selects (same arguments as calc_output, pure)."""
-        return self._advance(force, v_act, f_low, f_high, v_set_pc).mode
+    def calc_output_and_mode(self, force: float, v_act: float, f_low: float | None = None,
+                             f_high: float | None = None,
+                             v_set_pc: float | None = None) -> tuple[float, WinchMode]:
+        """calc_output's set point and the channel this step selects, from one evaluation."""
+        s = self._advance(force, v_act, f_low, f_high, v_set_pc)
+        return s.v_set, s.mode
 
     def update(self, force: float, v_act: float, f_low: float | None = None,
                f_high: float | None = None, v_set_pc: float | None = None) -> None:

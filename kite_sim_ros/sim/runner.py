@@ -9,10 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.cycles import cycle_statistics
-from ..control.autopilot import Autopilot
+from ..control.autopilot import Autopilot, AutopilotOutput
 from ..control.kite_state import KiteState
 from ..control.schedule import ControlRow, ControlSchedule
-from ..control.autopilot import AutopilotOutput
 from ..io.messages import AUTOPILOT_TOPICS, autopilot_messages
 from ..io.recorder import BagRecorder
 from ..model.dynamics import wind_velocity
