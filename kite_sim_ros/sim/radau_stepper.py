@@ -8,6 +8,7 @@ from . import radau_iia as radau
 from .second_order import KiteProblem, to_model_layout, to_solver_layout
 from .solvers import SolverSettings, StepStatistics, advance_with_retries
 
+
 def solver_tolerances(n_positions: int, settings: SolverSettings) -> tuple[float, np.ndarray]:
     """rtol, and atol in the solver layout (positions and l_t, then velocities and v_ro)."""
     rtol, atol_position, atol_velocity = settings.tolerances()

@@ -16,12 +16,11 @@ from assimulo.solvers import Radau5DAE, Radau5ODE
 log = logging.getLogger(__name__)
 SOLVERS = ("radau_iia", "radau5dae", "radau5ode")
 # (rtol, atol of positions and tether length, atol of velocities) when a setting leaves them out:
-# Table 5.9 for Assimulo's Radau5; radau_iia, whose error estimate is that of RADAU5 on the
-# second-order form without Radau5DAE's control of the accelerations, needs 1000x / 10x tighter
-# to fly as close to the reference, which costs it little (scripts/benchmark.py).
-# radau_iia: rtol 1e-7 with atol 0.1 mm / 1e-6 m/s keeps a manoeuvring AP2 within 5 mm of an
-# rtol 1e-8 reference over 60 s (1e-6 / 1.8 mm / 3e-5: 58 mm) for about 4 % more time per step
-# (scripts/benchmark.py solvers).
+# Table 5.9 for Assimulo's Radau5. radau_iia's error estimate is that of RADAU5 on the
+# second-order form, without Radau5DAE's control of the accelerations; at rtol 1e-7 and atol
+# 0.1 mm / 1e-6 m/s it keeps a manoeuvring AP2 within 5 mm of an rtol 1e-8 reference over 60 s
+# (at 1e-6 / 1.8 mm / 3e-5: 58 mm; Radau5DAE at Table 5.9: ~0.5 m) for about 4 % more time per
+# step than those (scripts/benchmark.py solvers).
 DEFAULT_TOLERANCES = {"radau_iia": (1e-7, 1e-4, 1e-6), "radau5dae": (1e-3, 1.8e-2, 3e-4),
                       "radau5ode": (1e-3, 1.8e-2, 3e-4)}
 
