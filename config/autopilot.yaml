@@ -50,8 +50,9 @@ reel_in:                         # depowered, high in the window; the lower forc
   # at half the thesis' f_low (the force at 600 N cost 20 % of the reel-out energy, at 300 N 13 %)
   winch: {mode: controller, f_low: 300.0}
   # alpha holds the force just under f_low both ways, so the lower force controller reels in as
-  # fast as it may while the lift keeps the tether from slackening in the turns
-  force_alpha: {kp: 5.0, ki: 20.0, floor: 0.95, hold_floor: true, max_error: 0.3}
+  # fast as it may while the lift keeps the tether from slackening in the turns; at 0.97 f_low,
+  # 21 N above the band's bottom (0.9 f_low): at 0.95 every reel-in turn's 20-35 N dip left it
+  force_alpha: {kp: 5.0, ki: 20.0, floor: 0.97, hold_floor: true, max_error: 0.3}
   # alpha follows the bank and the airspeed (over 5 s) so that the lift along the tether stays
   lift_hold: {enabled: true, airspeed_time: 5.0}
   alpha_min_deg: -3.0

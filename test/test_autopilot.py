@@ -205,8 +205,9 @@ def test_five_pumping_cycles_each_gain_energy_and_reel_in_costs_under_a_quarter(
         assert c["energy_net"] > 0.0
         assert c["reel_in_fraction"] < 0.25
         assert 320.0 < c["length_min"] and c["length_max"] < 520.0
-        # the winch controller's force controllers are in charge in every phase of the cycle
-        for phase in CYCLE_PHASES:
+        # the winch controller's force controllers are in charge in the reel-out and the reel-in
+        # (the transition starts on whichever channel the reel-out's last stretch left in charge)
+        for phase in ("power", "reel_in"):
             assert c[f"time_force_controlled_{phase}"] > 0.0, phase
 
 
@@ -221,9 +222,9 @@ def _band(phase):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "docs/force_band.md: the reel-in turns and the start of each reel-out still dip to 0.83 "
-    "f_low for 0.2-0.6 s (the alpha loop lags its set point by 1-1.5 deg in the slow turns, "
-    "the winch reels in at its 5 m/s limit), about 2.4 s a cycle outside the band"))
+    "docs/force_band.md: the start of each reel-in still dips to 0.79-0.87 f_low, about 1 s a "
+    "cycle (the winch reverses from reeling out through its brake band while alpha alone holds "
+    "the force; alpha's drop from the transition's overshoots first)"))
 def test_the_tether_force_stays_in_its_band_while_the_force_controllers_are_active():
     cycles = _flight("pumping_cycles")["cycles"]
     for c in cycles[:5]:

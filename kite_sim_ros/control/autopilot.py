@@ -78,7 +78,7 @@ class AutopilotSettings:
         FigureEightSettings(elevation_deg=60.0, azimuth_deg=30.0, turn_azimuth_deg=20.0,
                             max_bank_deg=35.0),
         alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0), lift_hold=LiftHoldSettings(enabled=True),
-        force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.95, hold_floor=True, max_error=0.3))
+        force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.97, hold_floor=True, max_error=0.3))
     park: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=45.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
         alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0))
