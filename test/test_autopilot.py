@@ -221,6 +221,16 @@ def _band(phase):
     return (1.0 - BAND_MARGIN) * f_low, (1.0 + BAND_MARGIN) * f_high
 
 
+def test_the_reel_out_force_stays_in_its_band_in_every_cycle():
+    # docs/force_band.md, second round: what still leaves the band is the start of the reel-in
+    # (each step against its own limits: f_low rises from the reel-in's at the autopilot's
+    # force_limit_rate, so the phase's own f_low bounds only the top)
+    high = _band("power")[1]
+    for c in _flight("pumping_cycles")["cycles"][:5]:
+        assert c["time_outside_band_power"] == 0.0
+        assert c["force_max_active_power"] <= high
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "docs/force_band.md: the start of each reel-in still dips to 0.79-0.87 f_low, about 1 s a "
     "cycle (the winch reverses from reeling out through its brake band while alpha alone holds "
