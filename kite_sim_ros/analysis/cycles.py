@@ -133,3 +133,18 @@ def band_table(cycles) -> str:
             cells.append(f"{span:>20}{c[f'time_outside_band_{p}']:>7.1f}")
         rows.append(f"{k + 1:>5}" + "".join(cells))
     return "\n".join([head, units, *rows])
+
+
+def cycles_report(cycles) -> list[str]:
+    """The cycle table and, when the statistics have it, the force band's, with their captions,
+    indented (kite_run and kite_plot print the same); [] without cycles."""
+    if not cycles:
+        return []
+    lines = ["pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)",
+             *cycle_table(cycles).splitlines()]
+    if BAND_COLUMNS[0][0] in cycles[0]:
+        margin = f"{BAND_MARGIN:.0%}".replace("%", " %")
+        lines += [f"force band: tether force while a force controller of the winch is in charge,"
+                  f" and the time outside [f_low - {margin}, f_high + {margin}]",
+                  *band_table(cycles).splitlines()]
+    return ["  " + line for line in lines]

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..analysis.bag_data import flight_summary, read_flight
-from ..analysis.cycles import band_table, cycle_table
+from ..analysis.cycles import cycles_report
 from ..analysis.figures import FIGURES, OPTIONAL_FIGURES
 
 
@@ -34,13 +34,8 @@ def main(argv=None) -> int:
         draw(flight, out / name)
         print(f"  wrote {out / name}")
     summary = flight_summary(flight)
-    if summary.get("cycles"):
-        print("  pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)")
-        print("\n".join("  " + line for line in cycle_table(summary["cycles"]).splitlines()))
-        if "force_min_active" in summary["cycles"][0]:
-            print("  force band: tether force while a force controller of the winch is in charge,"
-                  " and the time outside [f_low - 10 %, f_high + 10 %]")
-            print("\n".join("  " + line for line in band_table(summary["cycles"]).splitlines()))
+    for line in cycles_report(summary.get("cycles")):
+        print(line)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"  wrote {out / 'summary.json'}")
     return 0

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..analysis.cycles import band_table, cycle_table
+from ..analysis.cycles import cycles_report
 from ..io.schema import ConfigError
 from ..sim.runner import run_scenario
 from ..sim.scenario import load_scenario
@@ -33,13 +33,7 @@ def format_summary(summary: dict) -> str:
         lines.append(f"  solver failures: {summary['solver_failures']}")
     if "figures_of_eight" in summary:
         lines.append(f"  {'figures of eight':<20}{summary['figures_of_eight']:>10.1f}")
-    if summary.get("cycles"):
-        lines.append("  pumping cycles (E: winch energy in reel-out / reel-in; in/out: their ratio)")
-        lines.extend("  " + line for line in cycle_table(summary["cycles"]).splitlines())
-        if "force_min_active" in summary["cycles"][0]:
-            lines.append("  force band: tether force while a force controller of the winch is in charge,"
-                         " and the time outside [f_low - 10 %, f_high + 10 %]")
-            lines.extend("  " + line for line in band_table(summary["cycles"]).splitlines())
+    lines.extend(cycles_report(summary.get("cycles")))
     return "\n".join(lines)
 
 

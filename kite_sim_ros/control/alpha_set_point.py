@@ -22,7 +22,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .force_alpha import ForceAlphaLimiter, clip
+from .force_alpha import ForceAlphaLimiter
+from .tracking_pid import saturate
 
 MIN_BANK_COSINE = 0.5      # the bank's part stops growing at 60 deg of bank (twice the lift)
 
@@ -49,7 +50,7 @@ class AlphaSetPoint:
         span = self._span(p)
         limiter = self.limiter
         if new_phase and self.alpha_deg is not None:      # no less α than the last phase's
-            wanted = clip(self.alpha_deg - p.alpha_deg, 0.0, max(span[1], 0.0))
+            wanted = saturate(self.alpha_deg - p.alpha_deg, 0.0, max(span[1], 0.0))
             limiter = ForceAlphaLimiter(wanted - limiter.proportional(p.force_alpha, force, f_low,
                                                                       f_high))
         shift, integral = limiter.advance(p.force_alpha, force, f_low, f_high, dt, span)
@@ -61,7 +62,7 @@ class AlphaSetPoint:
             a0 = self.zero_lift_alpha_deg
             held = a0 + (alpha - a0) * min(gain, p.lift_hold.max_gain)
             slow = held_speed + (1.0 - math.exp(-dt / p.lift_hold.airspeed_time)) * (airspeed - held_speed)
-        return math.radians(clip(held, p.alpha_min_deg, p.alpha_max_deg)), (integral, slow, alpha)
+        return math.radians(saturate(held, p.alpha_min_deg, p.alpha_max_deg)), (integral, slow, alpha)
 
     def calc_output(self, p, force: float, airspeed: float, bank: float, f_low: float,
                     f_high: float, dt: float, new_phase: bool = False) -> float:

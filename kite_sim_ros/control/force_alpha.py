@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from .tracking_pid import saturate
+
 
 @dataclass(frozen=True)
 class ForceAlphaGains:
@@ -32,10 +34,6 @@ class ForceAlphaGains:
     # the relative error is clipped here: far from the limit (a new phase's) the integral would
     # otherwise race α to its limit and overshoot, as the winch controller clips its speed error
     max_error: float = field(default=math.inf, metadata={"gt": 0.0})
-
-
-def clip(x: float, low: float, high: float) -> float:
-    return min(max(x, low), high)
 
 
 class ForceAlphaLimiter:
@@ -82,7 +80,7 @@ class ForceAlphaLimiter:
         # anti-windup on the output: the integral only goes as far as the span leaves it beside
         # the proportional part (so that a phase change can start it anywhere the output may be)
         proportional = self.proportional(gains, force, f_low, f_high)
-        integral = clip(integral, low - proportional, high - proportional)
+        integral = saturate(integral, low - proportional, high - proportional)
         return integral + proportional, integral
 
     def calc_output(self, *args, **kwargs) -> float:

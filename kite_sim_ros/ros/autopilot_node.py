@@ -92,8 +92,10 @@ class KiteAutopilotNode(Node):
         self.winch_pub = self.create_publisher(JointState, "controls/winch", qos)
         # the phase, and the winch controller's mode and limits (the force band of the cycle
         # statistics), as kite_run records them
-        self.state_pubs = {topic: self.create_publisher(String if kind == STRING else Float64, topic, 10)
-                           for topic, kind in AUTOPILOT_TOPICS.items()}
+        self.state_types = {topic: String if kind == STRING else Float64
+                            for topic, kind in AUTOPILOT_TOPICS.items()}
+        self.state_pubs = {topic: self.create_publisher(kind, topic, 10)
+                           for topic, kind in self.state_types.items()}
         self.sync = StampSync(SYNCED)
         self.last_time = None
         self.last_answer = None
@@ -136,8 +138,7 @@ class KiteAutopilotNode(Node):
         self.winch_pub.publish(w)
         self.last_answer = (s, w)
         for topic, message in autopilot_messages(out).items():
-            kind = String if AUTOPILOT_TOPICS[topic] == STRING else Float64
-            self.state_pubs[topic].publish(kind(data=message["data"]))
+            self.state_pubs[topic].publish(self.state_types[topic](data=message["data"]))
 
     def _request(self, response, phase):
         self.autopilot.request(phase)
