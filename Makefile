@@ -29,7 +29,7 @@ $(STAMP): requirements/lock.txt setup.py setup.cfg package.xml
 	@mkdir -p $(NUMBA_CACHE_DIR) $(KITE_SIM_CACHE)
 	@touch $@
 
-# The AP2 (the embedded default) flies five pumping cycles by its autopilot, recorded and drawn.
+# The AP2 (the embedded default) flies six pumping cycles (650 s) by its autopilot, recorded and drawn.
 demo: venv
 	$(BIN)/kite_describe ap2
 	rm -rf out/pumping_cycles

@@ -47,12 +47,17 @@ reel_in:                         # depowered, high in the window; the lower forc
   pattern: {elevation_deg: 60.0, azimuth_deg: 30.0, turn_azimuth_deg: 20.0, turn_done_deg: 45.0,
             max_bank_deg: 35.0}
   alpha_deg: 0.0
-  # at half the thesis' f_low (the force at 600 N cost 20 % of the reel-out energy, at 300 N 13 %)
-  winch: {mode: controller, f_low: 300.0}
+  # at half the thesis' f_low (the force at 600 N cost 20 % of the reel-out energy, at 300 N 13 %);
+  # while the force is still above it the speed controller reverses the drum towards 3 m/s of
+  # reel-in (on the law it reeled out, and the lower force controller reversed the drum only
+  # once the force had dipped under the band: docs/force_band.md, third round)
+  winch: {mode: controller, f_low: 300.0, v_set_in: -3.0}
   # alpha holds the force just under f_low both ways, so the lower force controller reels in as
   # fast as it may while the lift keeps the tether from slackening in the turns; at 0.97 f_low,
-  # 21 N above the band's bottom (0.9 f_low): at 0.95 every reel-in turn's 20-35 N dip left it
-  force_alpha: {kp: 5.0, ki: 20.0, floor: 0.97, hold_floor: true, max_error: 0.3}
+  # 21 N above the band's bottom (0.9 f_low): at 0.95 every reel-in turn's 20-35 N dip left it.
+  # With the winch at its 5 m/s limit it holds f_low itself (limit_floor): the margin would
+  # only ask for a faster reel-in, and a turn's dip from 0.97 f_low left the band
+  force_alpha: {kp: 5.0, ki: 20.0, floor: 0.97, limit_floor: 1.0, hold_floor: true, max_error: 0.3}
   # alpha follows the bank and the airspeed (over 5 s) so that the lift along the tether stays
   lift_hold: {enabled: true, airspeed_time: 5.0}
   alpha_min_deg: -3.0

@@ -10,6 +10,7 @@ import pytest
 from kite_sim_ros.analysis.cycles import BAND_MARGIN, CYCLE_PHASES, cycle_statistics
 from kite_sim_ros.control.autopilot import Autopilot, AutopilotSettings, CycleSettings
 from kite_sim_ros.control.figure_eight import FigureEightPlanner, FigureEightSettings
+from kite_sim_ros.control.force_alpha import ForceAlphaLimiter
 from kite_sim_ros.control.flight_path import (PI, FlightPathController, PIGains, bearing,
                                               wrap)
 from kite_sim_ros.control.kite_state import KiteState
@@ -131,6 +132,31 @@ def test_the_winch_limits_rise_to_a_new_phases_at_the_configured_rate():
     assert f_lows[-1] == settings.winch_control.f_low and rise.min() >= 0.0
 
 
+def test_at_the_winchs_reel_in_limit_alpha_holds_f_low_itself():
+    # in the reel-in alpha holds the force just under f_low so that the lower force controller
+    # reels in faster; once the winch reels in at its limit, at f_low itself (limit_floor)
+    settings = AutopilotSettings(cycle=CycleSettings(enabled=True), start="reel_in")
+    ap, dt = Autopilot(settings), 0.02
+    f_low, f_high = settings.reel_in.winch.f_low, settings.winch_control.f_high
+    between = 0.5 * (settings.reel_in.force_alpha.floor + 1.0) * f_low
+
+    def alpha_shift():
+        """Where a fresh limiter moves alpha at a force between the two floors."""
+        gains = ap._alpha_settings("reel_in").force_alpha
+        return ForceAlphaLimiter().calc_output(gains, between, f_low, f_high, dt)
+
+    shifts = []
+    for force in [100.0] * 500 + [2000.0] * 300:      # far too little force, then a pull
+        s = state_at(elevation_deg=55.0, length=400.0, force=force)
+        ap.calc_output(s, dt)
+        ap.update(s, dt)
+        shifts.append((ap.winch.at_reel_in_limit, alpha_shift()))
+    at_limit, shift = np.array(shifts).T
+    assert at_limit[250:500].all() and not at_limit[525:].any()
+    assert np.all(shift[at_limit == 1] > 0.0)           # at the limit: up to f_low
+    assert np.all(shift[at_limit == 0] < 0.0)           # else: down to 0.97 f_low
+
+
 def test_cycle_statistics_integrate_power_per_phase():
     t = np.arange(0, 30.0, 0.1)
     phases = ["power"] * 100 + ["transition"] * 50 + ["reel_in"] * 100 + ["power"] * 50
@@ -173,6 +199,9 @@ def test_autopilot_settings_errors_name_the_file_and_field(tmp_path):
                        overrides_path="scenario.yaml")
     with pytest.raises(ConfigError, match=r"autopilot.power.alpha_deg: must be <= 15"):
         load_autopilot("autopilot", {"power": {"alpha_deg": 40.0}}, overrides_path="scenario.yaml")
+    with pytest.raises(ConfigError, match=r"autopilot.reel_in.winch.v_set_in: must be within"):
+        load_autopilot("autopilot", {"reel_in": {"winch": {"v_set_in": -7.0}}},
+                       overrides_path="scenario.yaml")
 
 
 # --- flown on the simulator ---------------------------------------------------------------------
@@ -221,23 +250,12 @@ def _band(phase):
     return (1.0 - BAND_MARGIN) * f_low, (1.0 + BAND_MARGIN) * f_high
 
 
-def test_the_reel_out_force_stays_in_its_band_in_every_cycle():
-    # docs/force_band.md, second round: what still leaves the band is the start of the reel-in
-    # (each step against its own limits: f_low rises from the reel-in's at the autopilot's
-    # force_limit_rate, so the phase's own f_low bounds only the top)
-    high = _band("power")[1]
-    for c in _flight("pumping_cycles")["cycles"][:5]:
-        assert c["time_outside_band_power"] == 0.0
-        assert c["force_max_active_power"] <= high
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "docs/force_band.md: the start of each reel-in still dips to 0.79-0.87 f_low, about 1 s a "
-    "cycle (the winch reverses from reeling out through its brake band while alpha alone holds "
-    "the force; alpha's drop from the transition's overshoots first)"))
 def test_the_tether_force_stays_in_its_band_while_the_force_controllers_are_active():
+    # docs/force_band.md: met since the third round (the reel-in reverses the drum on a speed
+    # while the force is high, and alpha holds f_low itself while the winch is at its limit)
     cycles = _flight("pumping_cycles")["cycles"]
-    for c in cycles[:5]:
+    assert len(cycles) >= 5
+    for c in cycles:
         for phase in CYCLE_PHASES:
             low, high = _band(phase)
             # the statistics hold each step to the limits in use then (rising to a new phase's

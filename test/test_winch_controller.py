@@ -209,6 +209,27 @@ def test_a_speed_set_point_is_tracked_with_the_force_controllers_off():
     assert run[-1, 2] == pytest.approx(1.0, abs=0.01)
 
 
+@pytest.mark.parametrize("v_wind,mode,force,v_ro", [
+    (15.0, WinchMode.SPEED, None, -2.0),                  # 2.3 kN at -2 m/s: the given speed
+    (20.0, WinchMode.UPPER_FORCE, PARAMS.f_high, None),   # 3.9 kN at -2 m/s: reel out to f_high
+    (3.0, WinchMode.LOWER_FORCE, None, None),             # 200 N: reel in as fast as it may
+])
+def test_a_given_speed_replaces_the_law_and_the_force_controllers_still_hold_the_limits(
+        v_wind, mode, force, v_ro):
+    wc, kite = WinchController(), QuasiSteadyKite(v_wind=v_wind, c=8.0)
+    run = fly(wc, kite, 30.0, v_set_in=-2.0)
+    assert run[-1, 4] == mode
+    if force is not None:
+        assert run[-1, 1] == pytest.approx(force, rel=0.01)
+    if v_ro is not None:
+        assert run[-1, 2] == pytest.approx(v_ro, abs=0.02)
+    # only the lower force controller wants more reel-in than the winch gives (600 N would
+    # take 5.7 m/s here): the set point sits at the limit, and that is reported
+    assert wc.at_reel_in_limit == (mode == WinchMode.LOWER_FORCE)
+    if mode == WinchMode.LOWER_FORCE:
+        assert run[-1, 3] == pytest.approx(-PARAMS.v_ri_max, abs=1e-3) and run[-1, 1] < PARAMS.f_low
+
+
 def test_no_reeling_in_for_f_low_during_the_startup_time():
     wc = WinchController()
     modes = []

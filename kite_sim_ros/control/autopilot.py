@@ -7,7 +7,7 @@ set point; FigureEightPlanner the course; FlightPathController the deflections.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .figure_eight import FigureEightPlanner, FigureEightSettings
@@ -26,14 +26,17 @@ FORCE_MODES = (WinchMode.LOWER_FORCE.name.lower(), WinchMode.UPPER_FORCE.name.lo
 @dataclass(frozen=True)
 class WinchSetPoint:
     """How the winch is commanded in a phase: `controller`, the winch controller of MODEL.md
-    §5b (v = k sqrt(F) between f_low and f_high; None: its configured limits); `speed`, a fixed
-    reel-out speed (m/s; 0 holds the drum); `force`, a tether force set point (N) for the
-    simulator's force-to-speed PI."""
+    §5b (v = k sqrt(F), or v_set_in, between f_low and f_high; None: its configured limits);
+    `speed`, a fixed reel-out speed (m/s; 0 holds the drum); `force`, a tether force set point
+    (N) for the simulator's force-to-speed PI."""
     mode: str = field(default="controller", metadata={"choices": WINCH_MODES})
     speed: float = 0.0
     force: float = field(default=600.0, metadata={"ge": 0.0})
     f_low: float | None = field(default=None, metadata={"ge": 0.0})
     f_high: float | None = field(default=None, metadata={"gt": 0.0})
+    # controller: the speed controller's set point instead of the law (m/s, negative reels
+    # in); the force controllers still take charge at f_low and f_high
+    v_set_in: float | None = None
 
 
 @dataclass(frozen=True)
@@ -77,8 +80,10 @@ class AutopilotSettings:
     reel_in: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=60.0, azimuth_deg=30.0, turn_azimuth_deg=20.0,
                             max_bank_deg=35.0),
-        alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0), lift_hold=LiftHoldSettings(enabled=True),
-        force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.97, hold_floor=True, max_error=0.3))
+        alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0, v_set_in=-3.0),
+        lift_hold=LiftHoldSettings(enabled=True),
+        force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.97, hold_floor=True, max_error=0.3,
+                                    limit_floor=1.0))
     park: PhaseSettings = PhaseSettings(
         FigureEightSettings(elevation_deg=45.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
         alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0))
@@ -159,7 +164,7 @@ class Autopilot:
         else:
             controller = self._winch_controller(state, dt)
             speed, winch_mode = controller.calc_output_and_mode(
-                state.tether_force, state.reel_out_speed, *limits)
+                state.tether_force, state.reel_out_speed, *limits, v_set_in=w.v_set_in)
             force, mode, reported = None, winch_mode.name.lower(), limits
         return AutopilotOutput(c.aileron, c.elevator, c.rudder, speed, force, phase, guidance.phase,
                                mode, reported)
@@ -176,8 +181,18 @@ class Autopilot:
         return tuple(now + max(-step, min(step, target - now))
                      for now, target in zip(self.force_limits, self._phase_limits(settings)))
 
+    def _alpha_settings(self, phase: str) -> PhaseSettings:
+        """The phase's settings for its α set point: with the winch reeling in at its limit,
+        the force hold's floor at `force_alpha.limit_floor`."""
+        p = self._phase_settings(phase)
+        hold = p.force_alpha
+        if (hold.limit_floor > 0.0 and phase == self.phase and self.winch_engaged
+                and self.winch.at_reel_in_limit):
+            return replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
+        return p
+
     def _alpha_args(self, phase: str, state: KiteState, limits, dt: float):
-        return (self._phase_settings(phase), state.tether_force, state.airspeed, state.bank,
+        return (self._alpha_settings(phase), state.tether_force, state.airspeed, state.bank,
                 *limits, dt, phase != self.phase)
 
     def _alpha_set(self, phase: str, state: KiteState, limits, dt: float) -> float:
@@ -213,7 +228,8 @@ class Autopilot:
         w = settings.winch
         if w.mode == "controller":
             self.winch = self._winch_controller(state, dt)
-            self.winch.update(state.tether_force, state.reel_out_speed, *limits)
+            self.winch.update(state.tether_force, state.reel_out_speed, *limits,
+                              v_set_in=w.v_set_in)
         self.winch_engaged = w.mode == "controller"
 
     def request(self, phase: str) -> None:

@@ -31,6 +31,10 @@ class ForceAlphaGains:
     ceiling: float = field(default=1.0, metadata={"gt": 0.0})      # times f_high
     floor: float = field(default=0.0, metadata={"ge": 0.0})        # times f_low; 0: no floor
     hold_floor: bool = False                                       # the ceiling is the floor
+    # the floor (times f_low) while the winch reels in at its limit v_ri_max; 0: `floor`.
+    # Below f_low the margin only makes the lower force controller reel in faster, which it
+    # then cannot, and a turn's dip took the force out of the band from 0.97 f_low
+    limit_floor: float = field(default=0.0, metadata={"ge": 0.0})
     # the relative error is clipped here: far from the limit (a new phase's) the integral would
     # otherwise race α to its limit and overshoot, as the winch controller clips its speed error
     max_error: float = field(default=math.inf, metadata={"gt": 0.0})

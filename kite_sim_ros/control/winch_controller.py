@@ -1,6 +1,8 @@
 """The winch controller of thesis Appendix G ("WinchController3", Fechner 2016; MODEL.md §5b):
 the reel-out speed set point from a speed controller on the square-root law v = k·sqrt(F), a
 lower force controller (F ≥ f_low) and an upper one (F ≤ f_high), cross-faded by a mixer.
+A given speed (v_set_in, e.g. a reel-in's) can replace the law as the speed controller's set
+point; a set point from outside (v_set_pc, parking) switches the force controllers off.
 
 Call calc_output(force, v_act, …) for this step's v_set (pure) and update(…) with the same
 arguments to commit it, once per control step dt; or step(…) for both.
@@ -20,6 +22,8 @@ from .winch_channels import (ChannelState, LowerForceController, SpeedController
 # square-root law gives at their limit (Appendix G's v_sw), a hysteresis against chatter.
 UPPER_SWITCH_FACTOR = 0.95
 LOWER_SWITCH_FACTOR = 1.05
+# a set point this close to -v_ri_max counts as at the limit (back-calculation lets it creep)
+REEL_IN_LIMIT_FRACTION = 0.99
 
 
 @dataclass(frozen=True)
@@ -91,46 +95,56 @@ class WinchController:
         """The reel-out speed the speed controller aims at: v = k·sqrt(F) (no reel-in)."""
         return self.params.speed_law_gain * math.sqrt(max(force, 0.0))
 
+    @property
+    def at_reel_in_limit(self) -> bool:
+        """Whether the last set point reels in at v_ri_max (within 1 %)."""
+        return self.v_set <= -REEL_IN_LIMIT_FRACTION * self.params.v_ri_max
+
     def weights(self) -> tuple[float, float, float]:
         """The mixer's weights of the speed, lower-force and upper-force channels."""
         return self.mixer.weights()
 
     def calc_output(self, force: float, v_act: float, f_low: float | None = None,
-                    f_high: float | None = None, v_set_pc: float | None = None) -> float:
+                    f_high: float | None = None, v_set_pc: float | None = None,
+                    v_set_in: float | None = None) -> float:
         """This step's reel-out speed set point (m/s), without changing the state. f_low and
         f_high override the configured limits (e.g. a reel-in force); a speed set point
-        v_set_pc switches the force controllers off and is tracked instead of the law."""
-        return self._advance(force, v_act, f_low, f_high, v_set_pc).v_set
+        v_set_pc switches the force controllers off and is tracked instead of the law;
+        v_set_in replaces the law as the speed controller's set point while the force
+        controllers still take charge at their limits (e.g. a reel-in speed)."""
+        return self._advance(force, v_act, f_low, f_high, v_set_pc, v_set_in).v_set
 
     def calc_output_and_mode(self, force: float, v_act: float, f_low: float | None = None,
-                             f_high: float | None = None,
-                             v_set_pc: float | None = None) -> tuple[float, WinchMode]:
+                             f_high: float | None = None, v_set_pc: float | None = None,
+                             v_set_in: float | None = None) -> tuple[float, WinchMode]:
         """calc_output's set point and the channel this step selects, from one evaluation."""
-        s = self._advance(force, v_act, f_low, f_high, v_set_pc)
+        s = self._advance(force, v_act, f_low, f_high, v_set_pc, v_set_in)
         return s.v_set, s.mode
 
     def update(self, force: float, v_act: float, f_low: float | None = None,
-               f_high: float | None = None, v_set_pc: float | None = None) -> None:
+               f_high: float | None = None, v_set_pc: float | None = None,
+               v_set_in: float | None = None) -> None:
         """Commit this control step (same arguments as calc_output)."""
-        s = self._advance(force, v_act, f_low, f_high, v_set_pc)
+        s = self._advance(force, v_act, f_low, f_high, v_set_pc, v_set_in)
         self.speed.state, self.lower.state, self.upper.state = s.speed, s.lower, s.upper
         self.mixer.extra_weights, self.speed_input_mixer.extra_weights = s.mix, s.speed_input_mix
         self.v_set, self.mode = s.v_set, s.mode
         self.time += self.dt
 
     def step(self, force: float, v_act: float, f_low: float | None = None,
-             f_high: float | None = None, v_set_pc: float | None = None) -> float:
+             f_high: float | None = None, v_set_pc: float | None = None,
+             v_set_in: float | None = None) -> float:
         """calc_output and update in one call; returns v_set."""
-        self.update(force, v_act, f_low, f_high, v_set_pc)
+        self.update(force, v_act, f_low, f_high, v_set_pc, v_set_in)
         return self.v_set
 
-    def _advance(self, force, v_act, f_low, f_high, v_set_pc) -> _Step:
+    def _advance(self, force, v_act, f_low, f_high, v_set_pc, v_set_in) -> _Step:
         p = self.params
         f_low = p.f_low if f_low is None else f_low
         f_high = p.f_high if f_high is None else f_high
-        law = self.speed_law(force)
+        target = self.speed_law(force) if v_set_in is None else v_set_in
         manual = v_set_pc is not None
-        v_set_in = self.speed_input_mixer.calc_output(law, v_set_pc if manual else law)
+        speed_in = self.speed_input_mixer.calc_output(target, v_set_pc if manual else target)
         tracking = self.v_set
         # the tether may still be slack at the start: no reeling in for f_low then
         lower_enabled = not manual and self.time > p.t_startup
@@ -142,7 +156,7 @@ class WinchController:
                                              tracking, not manual)
         mode = (WinchMode.UPPER_FORCE if upper.active else
                 WinchMode.LOWER_FORCE if lower.active else WinchMode.SPEED)
-        v_speed, speed = self.speed.advance(v_set_in, v_act, tracking, mode == WinchMode.SPEED)
+        v_speed, speed = self.speed.advance(speed_in, v_act, tracking, mode == WinchMode.SPEED)
         # each channel is rate limited, but a fade between two of them adds the weights' rate
         # times their difference: limit the mix too, so the set point is one the winch follows
         # and the channels track what it is really given

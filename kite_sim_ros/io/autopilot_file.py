@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..control.autopilot import AutopilotSettings
+from ..control.autopilot import PHASES, AutopilotSettings
 from ..paths import resolve
 from .kite_files import read_yaml
 from .schema import ConfigError, build
@@ -40,4 +40,10 @@ def load_autopilot(name_or_path="autopilot", overrides: dict | None = None,
     if c.enabled and not c.min_length < c.max_length:
         raise ConfigError(overrides_path or path, f"{prefix}.cycle.max_length",
                           f"must be > min_length ({c.min_length}) (got {c.max_length})")
+    for phase in PHASES:
+        v = getattr(settings, phase).winch.v_set_in
+        if v is not None and not -winch.v_ri_max <= v <= winch.v_ro_max:
+            raise ConfigError(overrides_path or path, f"{prefix}.{phase}.winch.v_set_in",
+                              f"must be within the winch controller's [-v_ri_max, v_ro_max] = "
+                              f"[{-winch.v_ri_max}, {winch.v_ro_max}] m/s (got {v})")
     return dataclasses.replace(settings, winch_control=winch)
