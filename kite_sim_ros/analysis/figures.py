@@ -143,8 +143,9 @@ def pumping_cycles(flight: Flight, path: Path) -> None:
     axes[0].axhline(0.0, color="k", linewidth=0.5)
     axes[0].legend(loc="upper right", fontsize=7, ncol=4)
     levels = {p: k for k, p in enumerate(PHASE_COLOURS)}
-    axes[3].scatter(t, [levels.get(p, -1) for p in phases], c=[PHASE_COLOURS.get(p, "k") for p in phases],
-                    s=2)
+    known = np.isin(phases, list(levels))        # not the steps before the first state
+    axes[3].scatter(t[known], [levels[p] for p in phases[known]],
+                    c=[PHASE_COLOURS[p] for p in phases[known]], s=2)
     axes[3].set_yticks(range(len(levels)), [p.replace("_", "-") for p in levels])
     axes[3].set_ylabel("phase")
     axes[0].set_title("pumping cycles")
