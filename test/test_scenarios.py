@@ -60,6 +60,21 @@ def test_a_bad_scenario_names_the_key(tmp_path, text, field, words):
     assert info.value.field == field and words in str(info.value) and str(path) in str(info.value)
 
 
+def test_overrides_replace_single_keys_and_are_checked_like_the_file(tmp_path):
+    # what scripts/wind_sweep.py flies: the scenario with a wind and a controller variant
+    s = load_scenario("pumping_cycles", {"environment": {"v_ref": 9.0},
+                                         "autopilot": {"power": {"force_alpha": {"ceiling": 0.97}}}})
+    plain = load_scenario("pumping_cycles")
+    assert s.environment.v_ref == 9.0 and s.environment.z_ref == plain.environment.z_ref
+    assert s.autopilot.power.force_alpha.ceiling == 0.97
+    assert s.autopilot.cycle == plain.autopilot.cycle          # the file's own overrides stay
+    named = tmp_path / "named.yaml"                            # `autopilot: NAME` takes keys too
+    named.write_text("kite: ap2\ntether: {length: 200.0}\nautopilot: autopilot\n")
+    assert load_scenario(named, {"autopilot": {"start": "park"}}).autopilot.start == "park"
+    with pytest.raises(ConfigError, match=r"pumping_cycles.yaml: autopilot.power.force_alpha.ceilin: unknown key"):
+        load_scenario("pumping_cycles", {"autopilot": {"power": {"force_alpha": {"ceilin": 0.97}}}})
+
+
 def test_rows_hold_ramp_and_keep_left_out_keys():
     schedule = ControlSchedule([ControlRow(0.0, aileron_deg=2.0, winch_speed=1.0),
                                 ControlRow(10.0, elevator_deg=-4.0, ramp=True),

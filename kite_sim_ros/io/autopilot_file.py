@@ -7,15 +7,8 @@ import dataclasses
 from ..control.autopilot import PHASES, AutopilotSettings
 from ..paths import resolve
 from .kite_files import read_yaml
-from .schema import ConfigError, build
+from .schema import ConfigError, build, merged
 from .winch_control_file import load_winch_control
-
-
-def _merged(base: dict, overrides: dict) -> dict:
-    out = dict(base)
-    for key, value in overrides.items():
-        out[key] = _merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
-    return out
 
 
 def load_autopilot(name_or_path="autopilot", overrides: dict | None = None,
@@ -32,7 +25,7 @@ def load_autopilot(name_or_path="autopilot", overrides: dict | None = None,
     winch = load_winch_control(winch_file)
     build(AutopilotSettings, data, path)                      # the file alone, named as such
     if overrides:
-        data = _merged(data, overrides)
+        data = merged(data, overrides)
         settings = build(AutopilotSettings, data, overrides_path or path, prefix)
     else:
         settings = build(AutopilotSettings, data, path)

@@ -95,6 +95,15 @@ def nest_dotted(flat: dict) -> dict:
     return tree
 
 
+def merged(base: dict, overrides: dict) -> dict:
+    """`base` with the keys of `overrides` replaced, nested mappings key by key."""
+    out = dict(base)
+    for key, value in overrides.items():
+        nested = isinstance(value, dict) and isinstance(out.get(key), dict)
+        out[key] = merged(out[key], value) if nested else value
+    return out
+
+
 def build(cls, data, path: str | Path, prefix: str = ""):
     """An instance of dataclass `cls` from a mapping; raises ConfigError on the first bad field."""
     if not isinstance(data, dict):

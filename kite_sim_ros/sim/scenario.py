@@ -10,7 +10,7 @@ from ..control.schedule import ControlRow
 from ..io.autopilot_file import load_autopilot
 from ..io.kite_files import read_yaml
 from ..io.messages import AUTOPILOT_TOPICS, TOPIC_TYPES
-from ..io.schema import ConfigError, build
+from ..io.schema import ConfigError, build, merged
 from ..model.atmosphere import Environment
 from ..model.tether import TetherParameters
 from ..paths import resolve
@@ -89,10 +89,17 @@ class Scenario:
                             angle_of_attack_deg=i.angle_of_attack_deg)
 
 
-def load_scenario(name_or_path) -> Scenario:
-    """A scenario by name under config/scenarios/ or by path; every key is checked."""
+def load_scenario(name_or_path, overrides: dict | None = None) -> Scenario:
+    """A scenario by name under config/scenarios/ or by path; `overrides` replace single keys
+    of the file (nested: {"environment": {"v_ref": 9.0}}); every key is checked."""
     path = resolve(name_or_path, "scenarios", suffixes=(".yaml",))
     data = read_yaml(path)
+    if overrides:
+        if not isinstance(data, dict):
+            raise ConfigError(path, "<top level>", "must be a mapping")
+        if isinstance(data.get("autopilot"), str) and isinstance(overrides.get("autopilot"), dict):
+            data = {**data, "autopilot": {"file": data["autopilot"]}}    # `autopilot: NAME`
+        data = merged(data, overrides)
     autopilot = data.pop("autopilot", None) if isinstance(data, dict) else None
     scenario = build(Scenario, data, path)
     if autopilot is not None:
