@@ -92,7 +92,8 @@ class WinchController:
         self.speed_input_mixer.reset()
 
     def speed_law(self, force: float) -> float:
-        """The reel-out speed the speed controller aims at: v = k·sqrt(F) (no reel-in)."""
+        """The square-root law v = k·sqrt(F) (no reel-in): the speed controller's set point
+        unless a speed v_set_in is given."""
         return self.params.speed_law_gain * math.sqrt(max(force, 0.0))
 
     @property
@@ -148,6 +149,8 @@ class WinchController:
         tracking = self.v_set
         # the tether may still be slack at the start: no reeling in for f_low then
         lower_enabled = not manual and self.time > p.t_startup
+        # the force controllers let go at the law's speed at their limits (Appendix G's v_sw),
+        # also with a given speed: in a reel-in the lower one stays in charge once it took it
         v_lower, lower = self.lower.advance(force, v_act, f_low,
                                              LOWER_SWITCH_FACTOR * self.speed_law(f_low),
                                              tracking, lower_enabled)
