@@ -21,10 +21,9 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
-import yaml
 
 from kite_sim_ros.analysis.cycles import CYCLE_PHASES
-from kite_sim_ros.io.schema import merged, nest_dotted
+from kite_sim_ros.io.schema import assignments, merged
 from kite_sim_ros.sim.runner import run_scenario
 from kite_sim_ros.sim.scenario import load_scenario
 
@@ -93,13 +92,10 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2, help="flights at once")
     parser.add_argument("--figure", help="write the table as a PNG figure")
     args = parser.parse_args()
-    flat = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            parser.error(f"--set {item!r}: give KEY=VALUE")
-        flat[key] = yaml.safe_load(value)
-    overrides = nest_dotted(flat)
+    try:
+        overrides = assignments(args.set)
+    except ValueError as e:
+        parser.error(f"--set {e}")
     load_scenario(args.scenario, overrides)              # a bad key fails here, once
     print(f"{args.scenario} at {len(args.v_ref)} winds" + (f", with {', '.join(args.set)}" if args.set else ""))
     outside = " ".join(f"{p.replace('_', '-'):>10s}" for p in CYCLE_PHASES)

@@ -142,6 +142,18 @@ def test_kite_run_refuses_a_bad_scenario_with_its_key(tmp_path):
     assert result.returncode == 2 and "duration" in result.stderr and "Traceback" not in result.stderr
 
 
+def test_kite_run_takes_overrides_and_refuses_a_bad_one_with_its_key():
+    result = kite_run("case4_reelout", "--no-record", "--json", "--set", "duration=0.5",
+                      "--set", "autopilot.power.alpha_deg=4.0")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["sim_time"] == pytest.approx(0.5)
+    bad = kite_run("case4_reelout", "--no-record", "--set", "autopilot.power.alpha_dg=4.0")
+    assert bad.returncode == 2 and "autopilot.power.alpha_dg: unknown key" in bad.stderr
+    malformed = kite_run("case4_reelout", "--no-record", "--set", "duration")
+    assert malformed.returncode == 2 and "KEY=VALUE" in malformed.stderr
+    assert "Traceback" not in bad.stderr + malformed.stderr
+
+
 def kite_plot(*args):
     exe = shutil.which("kite_plot", path=os.path.dirname(sys.executable))
     cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.cli.plot"]

@@ -1,5 +1,5 @@
-"""kite_run SCENARIO.yaml [--out BAG] [--duration S] [--json]: fly a scenario headless and record
-it as a rosbag2 MCAP bag (the topics a live run records)."""
+"""kite_run SCENARIO.yaml [--out BAG] [--duration S] [--set KEY=VALUE ...] [--json]: fly a
+scenario headless and record it as a rosbag2 MCAP bag (the topics a live run records)."""
 from __future__ import annotations
 
 import argparse
@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..analysis.cycles import cycles_report
-from ..io.schema import ConfigError
+from ..io.schema import ConfigError, assignments
 from ..sim.runner import run_scenario
 from ..sim.scenario import load_scenario
 
@@ -44,11 +44,18 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--no-record", action="store_true", help="do not write a bag")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a key of the scenario (dotted, a YAML value), e.g. "
+                             "environment.v_ref=9.0 or autopilot.reel_in.winch.v_set_in=-2.5")
     args = parser.parse_args(argv)
     if args.duration is not None and not args.duration > 0:
         parser.error("--duration must be positive")
     try:
-        scenario = load_scenario(args.scenario)
+        overrides = assignments(args.set)
+    except ValueError as e:
+        parser.error(f"--set {e}")
+    try:
+        scenario = load_scenario(args.scenario, overrides)
     except (ConfigError, FileNotFoundError) as e:
         print(f"kite_run: {e}", file=sys.stderr)
         return 2
@@ -65,7 +72,8 @@ def main(argv=None) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(f"{Path(args.scenario).stem}: {scenario.description}".rstrip(": "))
+        print(f"{Path(args.scenario).stem}: {scenario.description}".rstrip(": ")
+              + (f" (with {', '.join(args.set)})" if args.set else ""))
         print(format_summary(summary))
         if out is not None:
             print(f"  bag: {out}")

@@ -95,6 +95,19 @@ def nest_dotted(flat: dict) -> dict:
     return tree
 
 
+def assignments(items) -> dict:
+    """["a.b=1", "c=x"] → {"a": {"b": 1}, "c": "x"}: command-line overrides, each value read as
+    YAML; raises ValueError on an item that is not KEY=VALUE."""
+    import yaml
+    flat = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"{item!r}: give KEY=VALUE (a dotted key, a YAML value)")
+        flat[key.strip()] = yaml.safe_load(value)
+    return nest_dotted(flat)
+
+
 def merged(base: dict, overrides: dict) -> dict:
     """`base` with the keys of `overrides` replaced, nested mappings key by key."""
     out = dict(base)
