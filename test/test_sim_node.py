@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -134,10 +135,12 @@ def test_odom_arrives_at_50_hz_in_realtime_while_recording(harness):
     stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in received]
     assert all(b - a == pytest.approx(0.02, abs=1e-6) for a, b in zip(stamps, stamps[1:]))
     # lateness is measured against the node's own 50 Hz schedule: a typical second's worst is a
-    # fraction of a period (an offset of the schedule's start once showed up as 100 ms here)
+    # fraction of a period, under 1 ms on a quiet machine; an offset of the schedule's start
+    # once showed up as 100 ms here. The bound sits between the two: a machine busy with other
+    # work (a median of 22 ms was seen once, with the rate still 50 Hz) is not a fault of the node
     windows = [float(kv.value) for d in h.diagnostics[-15:] for kv in d.status[0].values
                if kv.key == "lateness_max_ms"]
-    assert len(windows) >= 10 and sorted(windows)[len(windows) // 2] < 20.0
+    assert len(windows) >= 10 and sorted(windows)[len(windows) // 2] < 50.0
 
 
 def test_positive_aileron_rolls_left(harness):
@@ -220,8 +223,16 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
         simulated = clock[-1] - clock[0]
         assert simulated > 2.0 * wall          # faster than real time: the timer cannot be wall-driven
         in_window = [t for t in ticks if clock[0] <= t <= clock[-1]]
-        assert len(in_window) == pytest.approx(simulated / 0.1, abs=3)
-        assert all(b - a == pytest.approx(0.1, abs=0.021) for a, b in zip(in_window, in_window[1:]))
+        # the timer fires on the first clock message past each 0.1 s; rclpy's time source takes
+        # /clock best effort with a depth of 1, so a busy listener sees the clock jump by a step
+        # or two (0.02 s each) now and then: a tick comes 0.02-0.04 s late and the next one on
+        # time again, and on a busy machine a few go missing (169 against 172.8 once). A
+        # wall-driven timer would tick at most half as often (the sim runs at least twice real
+        # time)
+        assert len(in_window) == pytest.approx(simulated / 0.1, rel=0.05)
+        spacing = np.diff(in_window)
+        assert np.median(spacing) == pytest.approx(0.1, abs=1e-6)
+        assert np.all(np.abs(spacing - 0.1) <= 2 * 0.02 + 1e-6)
     finally:
         h.close()
 
