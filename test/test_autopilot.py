@@ -10,9 +10,9 @@ import pytest
 from kite_sim_ros.analysis.cycles import BAND_MARGIN, CYCLE_PHASES, cycle_statistics
 from kite_sim_ros.control.autopilot import Autopilot, AutopilotSettings, CycleSettings
 from kite_sim_ros.control.figure_eight import FigureEightPlanner, FigureEightSettings
-from kite_sim_ros.control.force_alpha import ForceAlphaLimiter
 from kite_sim_ros.control.flight_path import (PI, FlightPathController, PIGains, bearing,
                                               wrap)
+from kite_sim_ros.control.force_alpha import ForceAlphaLimiter
 from kite_sim_ros.control.kite_state import KiteState
 from kite_sim_ros.io.schema import ConfigError
 from kite_sim_ros.model.observables import sphere_axes
