@@ -223,16 +223,16 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
         simulated = clock[-1] - clock[0]
         assert simulated > 2.0 * wall          # faster than real time: the timer cannot be wall-driven
         in_window = [t for t in ticks if clock[0] <= t <= clock[-1]]
-        # the timer fires on the first clock message past each 0.1 s; rclpy's time source takes
-        # /clock best effort with a depth of 1, so a busy listener sees the clock jump by a step
-        # or two (0.02 s each) now and then: a tick comes 0.02-0.04 s late and the next one on
-        # time again, and on a busy machine a few go missing (169 against 172.8 once). A
+        # the timer fires on the first clock message past each 0.1 s of sim time. rclpy's time
+        # source takes /clock best effort with a depth of 1, so a busy listener misses clock
+        # steps (0.02 s each): a tick comes a few steps late, or, when the clock jumps past a
+        # whole period, not at all (291 ticks against 309 once, 169 against 173 another time;
+        # with the machine loaded, spacings of 0.06-0.24 s around a median of 0.1 s). A
         # wall-driven timer would tick at most half as often (the sim runs at least twice real
-        # time)
-        assert len(in_window) == pytest.approx(simulated / 0.1, rel=0.05)
-        spacing = np.diff(in_window)
-        assert np.median(spacing) == pytest.approx(0.1, abs=1e-6)
-        assert np.all(np.abs(spacing - 0.1) <= 2 * 0.02 + 1e-6)
+        # time), and its spacings would be 0.2 s of sim time or more
+        expected = simulated / 0.1
+        assert 0.8 * expected <= len(in_window) <= expected + 1
+        assert np.median(np.diff(in_window)) == pytest.approx(0.1, abs=1e-6)
     finally:
         h.close()
 
