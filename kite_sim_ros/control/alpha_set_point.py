@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass, field
 
 from .force_alpha import ForceAlphaLimiter
-from .tracking_pid import saturate
+from .tracking_pid import low_pass, saturate
 
 MIN_BANK_COSINE = 0.5      # the bank's part stops growing at 60 deg of bank (twice the lift)
 
@@ -61,7 +61,7 @@ class AlphaSetPoint:
             gain = (held_speed / max(airspeed, 1.0)) ** 2 / max(math.cos(bank), MIN_BANK_COSINE)
             a0 = self.zero_lift_alpha_deg
             held = a0 + (alpha - a0) * min(gain, p.lift_hold.max_gain)
-            slow = held_speed + (1.0 - math.exp(-dt / p.lift_hold.airspeed_time)) * (airspeed - held_speed)
+            slow = low_pass(held_speed, airspeed, dt, p.lift_hold.airspeed_time)
         return math.radians(saturate(held, p.alpha_min_deg, p.alpha_max_deg)), (integral, slow, alpha)
 
     def calc_output(self, p, force: float, airspeed: float, bank: float, f_low: float,

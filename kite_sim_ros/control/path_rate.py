@@ -13,9 +13,9 @@ stretch at about 1 Hz) is an oscillation the pitch damper must keep damping.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
+
+from .tracking_pid import low_pass
 
 
 def _tangential(position, velocity):
@@ -40,7 +40,7 @@ class PathRate:
         turn_rate = self.turn_rate
         if self.tangential is not None and speed2 > 0.0:
             raw = float(np.cross(self.tangential, v_t) @ e_r) / (speed2 * dt)
-            turn_rate += (1.0 - math.exp(-dt / self.filter_time)) * (raw - turn_rate)
+            turn_rate = low_pass(turn_rate, raw, dt, self.filter_time)
         return turn_rate, v_t
 
     def calc_output(self, position, velocity, dt: float) -> np.ndarray:

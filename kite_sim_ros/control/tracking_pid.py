@@ -34,6 +34,12 @@ def saturate(x: float, low: float, high: float) -> float:
     return min(max(x, low), high)
 
 
+def low_pass(previous: float, value: float, dt: float, time_constant: float) -> float:
+    """One step dt of a first-order lag with time_constant from `previous` towards `value`
+    (exact for a value held over the step)."""
+    return previous + (1.0 - math.exp(-dt / time_constant)) * (value - previous)
+
+
 class TrackingPID:
     """u = sat(∫(I e + K_b (u - u_raw) + K_t (tracking - u)) + P e + D-term), rate limited."""
 
