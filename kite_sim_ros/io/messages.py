@@ -46,9 +46,14 @@ AUTOPILOT_TOPICS = {AUTOPILOT_STATE_TOPIC: STRING, WINCH_MODE_TOPIC: STRING, F_L
                     F_HIGH_TOPIC: FLOAT64}
 
 
+def force_limits(out) -> tuple[float, float]:
+    """(f_low, f_high) an AutopilotOutput's winch controller works to; NaN when none is in charge."""
+    return out.force_limits if out.force_limits is not None else (math.nan, math.nan)
+
+
 def autopilot_messages(out) -> dict:
     """{topic: message as plain data} for one AutopilotOutput."""
-    f_low, f_high = out.force_limits if out.force_limits is not None else (math.nan, math.nan)
+    f_low, f_high = force_limits(out)
     return {AUTOPILOT_STATE_TOPIC: {"data": out.phase}, WINCH_MODE_TOPIC: {"data": out.winch_mode},
             F_LOW_TOPIC: {"data": float(f_low)}, F_HIGH_TOPIC: {"data": float(f_high)}}
 

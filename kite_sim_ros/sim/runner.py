@@ -12,7 +12,7 @@ from ..analysis.cycles import cycle_statistics
 from ..control.autopilot import Autopilot, AutopilotOutput
 from ..control.kite_state import KiteState
 from ..control.schedule import ControlRow, ControlSchedule
-from ..io.messages import AUTOPILOT_TOPICS, autopilot_messages
+from ..io.messages import AUTOPILOT_TOPICS, autopilot_messages, force_limits
 from ..io.recorder import BagRecorder
 from ..model.dynamics import wind_velocity
 from .scenario import Scenario
@@ -54,9 +54,11 @@ class FlightStatistics:
 
     def add(self, o, command: AutopilotOutput | None = None) -> None:
         """One step's observation and the autopilot command that led to it (None: no autopilot)."""
-        phase = command.phase if command is not None else ""
-        limits = command.force_limits if command is not None and command.force_limits else (math.nan,) * 2
-        self.winch_modes.append(command.winch_mode if command is not None else "")
+        if command is None:
+            phase, mode, limits = "", "", (math.nan, math.nan)
+        else:
+            phase, mode, limits = command.phase, command.winch_mode, force_limits(command)
+        self.winch_modes.append(mode)
         self.f_lows.append(limits[0])
         self.f_highs.append(limits[1])
         self.powers.append(o.power)
