@@ -44,6 +44,9 @@ setup(
         "rosbags>=0.10",
         "foxglove-sdk>=0.30",
         "gymnasium>=1.0",
+        "dask>=2024.1",
+        "distributed>=2024.1",
+        "pyarrow>=15",
     ],
     extras_require={
         "test": ["pytest>=8", "hypothesis>=6", "websockets>=13", "protobuf>=5"],
@@ -58,6 +61,7 @@ setup(
             "kite_replay = kite_sim_ros.ros.replay:main",
             "kite_bag = kite_sim_ros.cli.bag:main",
             "kite_validate = kite_sim_ros.cli.validate:main",
+            "kite_sweep = kite_sim_ros.cli.sweep:main",
             "kite_sim = kite_sim_ros.ros.sim_node:main",
             "kite_pub = kite_sim_ros.ros.pub:main",
             "kite_teleop = kite_sim_ros.ros.teleop_node:main",

@@ -42,7 +42,7 @@ def kite_rows(kite: str, seconds: float) -> list[dict]:
              "airspeed": c["airspeed_mean_reel_out"],
              "alpha_deg": math.degrees(c["alpha_mean_reel_out"]),
              "stroke_m": c["length_max"] - c["length_min"]}
-            for c in run_scenario(scenario, duration=seconds)["cycles"]]
+            for c in run_scenario(scenario, duration=seconds)["pumping_cycles"]]
 
 
 def main(argv=None) -> int:

@@ -19,6 +19,7 @@ import numpy as np
 
 from kite_sim_ros.control.autopilot import Autopilot
 from kite_sim_ros.model.atmosphere import air_density
+from kite_sim_ros.model.observables import quasi_steady_tether_force
 from kite_sim_ros.control.kite_state import KiteState
 from kite_sim_ros.sim.runner import build
 from kite_sim_ros.sim.scenario import load_scenario
@@ -42,13 +43,12 @@ def straight_stretches(name: str):
         rho = air_density(o.height, sim.model.rho_0)
         v_w = float(o.wind[0])
         cd_tether = o.lift_coefficient / o.lift_to_drag_with_tether - o.drag_coefficient
-        q_s = 0.5 * rho * v_w**2 * sim.wing_area
         f = o.reel_out_speed / v_w
         geometry = (math.cos(o.elevation) * math.cos(o.azimuth) - f) ** 2
-        predicted = []
-        for cd in (o.drag_coefficient, o.drag_coefficient + cd_tether):
-            c_r, e = math.hypot(o.lift_coefficient, cd), o.lift_coefficient / cd
-            predicted.append(q_s * c_r * (1.0 + e**2) * geometry)
+        # the kite alone, and with the tether's equivalent drag (the Observation's own)
+        predicted = [quasi_steady_tether_force(rho, v_w, sim.wing_area, o.lift_coefficient, cd,
+                                               o.elevation, o.azimuth, o.reel_out_speed)
+                     for cd in (o.drag_coefficient, o.drag_coefficient + cd_tether)]
         rows.append((o.tether_force_kite, o.tether_force_ground, *predicted,
                      o.lift_to_drag, o.lift_to_drag_with_tether, o.airspeed,
                      v_w * math.sqrt(geometry) * math.sqrt(1.0 + o.lift_to_drag_with_tether**2)))

@@ -277,7 +277,7 @@ def test_thesis_reel_out_cases_fly_figures_of_eight_at_the_thesis_power(case, th
 def test_five_pumping_cycles_each_gain_energy_and_reel_in_costs_under_a_quarter():
     s = _flight("pumping_cycles")
     assert not s["crashed"] and s["solver_failures"] == 0
-    cycles = s["cycles"]
+    cycles = s["pumping_cycles"]
     assert len(cycles) >= 5
     for c in cycles[:5]:
         assert c["energy_net"] > 0.0
@@ -302,7 +302,7 @@ def _band(phase):
 def test_the_tether_force_stays_in_its_band_while_the_force_controllers_are_active():
     # docs/force_band.md: met since the third round (the reel-in reverses the drum on a speed
     # while the force is high, and alpha holds f_low itself while the winch is at its limit)
-    cycles = _flight("pumping_cycles")["cycles"]
+    cycles = _flight("pumping_cycles")["pumping_cycles"]
     assert len(cycles) >= 5
     for c in cycles:
         for phase in CYCLE_PHASES:
@@ -322,14 +322,14 @@ def test_a_recorded_pumping_cycle_is_drawn_and_tabulated_from_its_bag(tmp_path):
     from kite_sim_ros.sim.runner import run_scenario
     from kite_sim_ros.sim.scenario import load_scenario
     summary = run_scenario(load_scenario("pumping_cycles"), out=tmp_path / "bag", duration=140.0)
-    assert len(summary["cycles"]) == 1
+    assert len(summary["pumping_cycles"]) == 1
     result = subprocess.run([sys.executable, "-m", "kite_sim_ros.cli.plot", str(tmp_path / "bag"),
                              "--out", str(tmp_path / "plots")], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "plots" / "pumping_cycles.png").read_bytes()[:4] == b"\x89PNG"
-    from_bag = json.loads((tmp_path / "plots" / "summary.json").read_text())["cycles"]
+    from_bag = json.loads((tmp_path / "plots" / "summary.json").read_text())["pumping_cycles"]
     assert len(from_bag) == 1
-    for key, value in summary["cycles"][0].items():
+    for key, value in summary["pumping_cycles"][0].items():
         assert from_bag[0][key] == pytest.approx(value, rel=1e-9, abs=1e-9, nan_ok=True), key
     assert "time_outside_band_reel_in" in from_bag[0]        # the bag carries the winch mode
 
@@ -368,7 +368,8 @@ def test_the_flights_statistics_stream_one_cycle_at_a_time_and_agree_with_the_wh
         o = SimpleNamespace(time=0.02 * k, power=rng.normal(3e3, 1e3), airspeed=rng.uniform(15, 40),
                             angle_of_attack=0.05, sideslip=0.0, tether_force_ground=rng.uniform(300, 2800),
                             tether_length=400.0, reel_out_speed=rng.normal(1, 3), failed=False,
-                            crashed=False, crash_particle="",
+                            crashed=False, crash_particle="", height=rng.uniform(100, 300),
+                            quasi_steady_force=rng.uniform(500, 3500),
                             solver=SimpleNamespace(failed=False, retries=0, message=""))
         mode = "lower_force" if k % 7 == 0 else "speed"
         command = AutopilotOutput(Inputs(), phase, "to_left", mode, (300.0, 2500.0))
@@ -383,7 +384,9 @@ def test_the_flights_statistics_stream_one_cycle_at_a_time_and_agree_with_the_wh
                              [o.power for o, _ in rows], [o.tether_force_ground for o, _ in rows],
                              [o.tether_length for o, _ in rows], [o.reel_out_speed for o, _ in rows],
                              [o.airspeed for o, _ in rows], [c.winch_mode for _, c in rows],
-                             [300.0] * len(rows), [2500.0] * len(rows))
+                             [300.0] * len(rows), [2500.0] * len(rows),
+                             height=[o.height for o, _ in rows],
+                             quasi_steady_force=[o.quasi_steady_force for o, _ in rows])
     assert len(whole) == 5 and longest <= len(pattern) + 1
     for streamed, reference in zip(stats.cycles(), whole):
         for key, value in reference.items():

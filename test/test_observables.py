@@ -40,3 +40,24 @@ def test_frame_and_rates_of_a_rigid_body_turning_at_a_known_rate():
         omega_body = rng.normal(size=3)
         velocities = rng.normal(size=3) + np.cross(attitude @ omega_body, positions - origin)
         np.testing.assert_allclose(body_rates(positions, velocities, attitude), omega_body, atol=1e-12)
+
+
+def test_the_quasi_steady_force_is_loyds_at_a_third_of_the_wind_and_nothing_reeling_in():
+    import math
+    from kite_sim_ros.model.observables import quasi_steady_tether_force
+    rho, v_w, area, cl, cd = 1.2, 10.0, 3.0, 0.9, 0.09     # E = 10
+    still = quasi_steady_tether_force(rho, v_w, area, cl, cd, 0.0, 0.0, 0.0)
+    assert still == pytest.approx(0.5 * rho * v_w**2 * area * math.hypot(cl, cd) * 101.0)
+    # Loyd's optimum reels out at a third of the wind along the tether: (1 - 1/3)² of the force
+    elevation = math.radians(30.0)
+    third = math.cos(elevation) / 3.0 * v_w
+    assert quasi_steady_tether_force(rho, v_w, area, cl, cd, elevation, 0.0, third) == \
+        pytest.approx(still * (math.cos(elevation) * 2.0 / 3.0) ** 2)
+    # the same at ±azimuth (symmetry); reeling in adds to the wind along the tether; none
+    # where the reel-out takes all of it, none without wind
+    assert quasi_steady_tether_force(rho, v_w, area, cl, cd, elevation, 0.4, third) == \
+        quasi_steady_tether_force(rho, v_w, area, cl, cd, elevation, -0.4, third)
+    assert quasi_steady_tether_force(rho, v_w, area, cl, cd, elevation, 0.0, -4.0) == \
+        pytest.approx(still * (math.cos(elevation) + 0.4) ** 2)
+    assert quasi_steady_tether_force(rho, v_w, area, cl, cd, elevation, 0.0, 3 * third) == 0.0
+    assert quasi_steady_tether_force(rho, 0.0, area, cl, cd, 0.0, 0.0, 0.0) == 0.0

@@ -70,7 +70,7 @@ def test_a_bad_scenario_names_the_key(tmp_path, text, field, words):
 
 
 def test_overrides_replace_single_keys_and_are_checked_like_the_file(tmp_path):
-    # what scripts/wind_sweep.py flies: the scenario with a wind and a controller variant
+    # what kite_sweep flies: the scenario with a wind and a controller variant
     s = load_scenario("pumping_cycles", {"environment": {"v_ref": 9.0},
                                          "autopilot": {"power": {"force_alpha": {"ceiling": 0.97}}}})
     plain = load_scenario("pumping_cycles")

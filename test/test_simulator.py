@@ -104,6 +104,14 @@ def test_the_trimmed_glider_is_steady(glider):
     assert np.ptp([o.airspeed for o in history]) < 0.05
 
 
+def test_a_glide_slower_than_any_lift_can_carry_is_refused_in_one_line():
+    # at 3 m/s the AP2's wing (about 3 m², C_L below 2) lifts under 35 N of its 330 N weight: no
+    # steady glide exists; the root finder's balances on its back or flying backwards are not one
+    from kite_sim_ros.sim.initial_state import InitialStateError
+    with pytest.raises(InitialStateError, match="no steady glide at 3 m/s airspeed"):
+        trimmed_glider(airspeed=3.0)
+
+
 @pytest.mark.parametrize("surface,rate,name", [("aileron", 0, "roll"), ("elevator", 1, "pitch"),
                                                ("rudder", 2, "yaw")])
 def test_positive_deflections_give_negative_rates(glider, surface, rate, name):

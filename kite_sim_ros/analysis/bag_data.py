@@ -149,6 +149,10 @@ def flight_cycles(flight: Flight) -> list[dict]:
                  "f_high": latest_at(flight, F_HIGH_TOPIC, t, np.nan).astype(float)}
     if "telemetry/angle_of_attack" in flight:
         extra["alpha"] = np.interp(t, *flight["telemetry/angle_of_attack"])
+    position_t, position = flight["position"]
+    extra["height"] = np.interp(t, position_t, position[:, 2])
+    if "telemetry/quasi_steady_force" in flight:         # recorded since the power curve
+        extra["quasi_steady_force"] = np.interp(t, *flight["telemetry/quasi_steady_force"])
     return cycle_statistics(t, phases_at(flight, t), power, winch[:, 2], winch[:, 0], winch[:, 1],
                             airspeed, **extra)
 
@@ -169,5 +173,5 @@ def flight_summary(flight: Flight) -> dict:
         "airspeed_min": float(speed.min()), "airspeed_max": float(speed.max()),
         "alpha_min_deg": float(deg(alpha.min())), "alpha_max_deg": float(deg(alpha.max())),
         "beta_min_deg": float(deg(beta.min())), "beta_max_deg": float(deg(beta.max())),
-        **({"cycles": flight_cycles(flight)} if AUTOPILOT_STATE_TOPIC in flight else {}),
+        **({"pumping_cycles": flight_cycles(flight)} if AUTOPILOT_STATE_TOPIC in flight else {}),
     }

@@ -14,6 +14,11 @@ import numpy as np
 from ..control.autopilot import FORCE_MODES
 
 REEL_OUT_PHASES = ("power", "transition")
+# a wind in the operating envelope (issue 20): a crash-free flight with this many consecutive
+# cycles of positive net energy, and the force inside the band this share of the time a force
+# controller is in charge
+ENVELOPE_CYCLES = 3
+ENVELOPE_BAND_FRACTION = 0.98
 CYCLE_PHASES = ("power", "transition", "reel_in")
 BAND_MARGIN = 0.10      # of f_low below it and of f_high above it
 
@@ -52,10 +57,14 @@ def force_band_statistics(t, force, active, f_low, f_high, mask, suffix="") -> d
 
 
 def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, winch_mode=None,
-                     f_low=None, f_high=None, alpha=None) -> list[dict]:
+                     f_low=None, f_high=None, alpha=None, height=None,
+                     quasi_steady_force=None) -> list[dict]:
     """One dict per complete cycle (a POWER start followed by the next POWER start). With the
     winch controller's mode and limits at each sample, also the force band: over the cycle and
-    per phase (keys suffixed _power, _transition, _reel_in)."""
+    per phase (keys suffixed _power, _transition, _reel_in); with the kite's height, its mean
+    over the cycle (the operating height a power curve's wind is read at); with the
+    quasi-steady theory's force at each sample (eq 7.2), its reel-out means of force and power
+    beside the flight's."""
     t, power, force = np.asarray(t, float), np.asarray(power, float), np.asarray(force, float)
     length, v_ro, airspeed = map(lambda a: np.asarray(a, float), (length, reel_out_speed, airspeed))
     phases = np.asarray(phases)
@@ -94,6 +103,12 @@ def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, 
         })
         if alpha is not None:
             cycles[-1]["alpha_mean_reel_out"] = _mean(np.asarray(alpha, float), power_phase)
+        if height is not None:
+            cycles[-1]["height_mean"] = _integral(t, np.asarray(height, float), window) / duration
+        if quasi_steady_force is not None:
+            f_qs = np.asarray(quasi_steady_force, float)
+            cycles[-1]["force_quasi_steady_reel_out"] = _mean(f_qs, power_phase)
+            cycles[-1]["power_quasi_steady_reel_out"] = _mean(f_qs * v_ro, power_phase)
         if band:
             cycles[-1].update(force_band_statistics(t, force, active, f_low, f_high, window))
             for phase in CYCLE_PHASES:
@@ -104,6 +119,69 @@ def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, 
 
 def _mean(values: np.ndarray, where: np.ndarray) -> float:
     return float(values[where].mean()) if where.any() else 0.0
+
+
+def in_envelope(row: dict) -> bool:
+    """Whether a flight (its summary, or a sweep's row) is in the operating envelope: status ok,
+    ENVELOPE_CYCLES consecutive cycles of positive net energy, the band held
+    ENVELOPE_BAND_FRACTION of the force-controlled time."""
+    band = row.get("band_fraction")
+    return (row.get("status") == "ok"
+            and (row.get("positive_cycles_in_a_row") or 0) >= ENVELOPE_CYCLES
+            and band is not None and band >= ENVELOPE_BAND_FRACTION)
+
+
+def flight_status(crashed: bool, solver_failed: bool) -> str:
+    """How a flight ended: "crashed" (a kite particle hit the ground at speed), "failed" (the
+    solver could not go on; kite_sweep also says so of a run that raised) or "ok"."""
+    return "crashed" if crashed else "failed" if solver_failed else "ok"
+
+
+def power_curve_statistics(cycles, wind_speed_at, flight_height: float) -> dict:
+    """What a power curve reads of one flight, over its complete cycles (kite_run --json's
+    summary and kite_sweep's rows carry the same): `cycles` (how many), `mean_cycle_power`
+    (W: their net energy over their duration), the spread of the cycles' mean powers, the
+    mean reel-out and reel-in energy per cycle, force and reel speeds, `band_fraction` (of the
+    force-controlled time inside [f_low − 10 %, f_high + 10 %]; the time outside, in all and
+    per phase, summed over the cycles) and `wind_at_height`
+    (`wind_speed_at(z)`, m/s, at the cycles' mean height; `flight_height`, the whole flight's,
+    without a cycle). A quantity that no cycle gives is None."""
+    def values(key):
+        return np.array([c[key] for c in cycles if key in c and np.isfinite(c[key])], float)
+
+    def reduced(key, how=np.mean):
+        v = values(key)
+        return float(how(v)) if v.size else None
+
+    duration = values("duration").sum()
+    controlled, outside = values("time_force_controlled").sum(), values("time_outside_band").sum()
+    heights = values("height_mean")
+    height = (float(np.sum(heights * values("duration")) / duration) if heights.size == len(cycles)
+              and duration > 0 else float(flight_height))
+    streak = longest = 0
+    for c in cycles:
+        streak = streak + 1 if c["energy_net"] > 0.0 else 0
+        longest = max(longest, streak)
+    return {
+        "cycles": len(cycles), "positive_cycles_in_a_row": longest,
+        "mean_cycle_power": float(values("energy_net").sum() / duration) if duration > 0 else None,
+        "cycle_power_min": reduced("mean_power_cycle", np.min),
+        "cycle_power_max": reduced("mean_power_cycle", np.max),
+        "energy_reel_out": reduced("energy_reel_out"), "energy_reel_in": reduced("energy_reel_in"),
+        "force_min_active": reduced("force_min_active", np.min),
+        "force_max_active": reduced("force_max_active", np.max),
+        "force_mean_reel_out": reduced("force_mean_reel_out"),
+        "mean_power_reel_out": reduced("mean_power_reel_out"),
+        "force_quasi_steady_reel_out": reduced("force_quasi_steady_reel_out"),
+        "power_quasi_steady_reel_out": reduced("power_quasi_steady_reel_out"),
+        "reel_out_speed_mean": reduced("reel_out_speed_mean"),
+        "reel_in_speed_mean": reduced("reel_in_speed_mean"),
+        "time_force_controlled": float(controlled), "time_outside_band": float(outside),
+        **{f"time_outside_band_{phase}": float(values(f"time_outside_band_{phase}").sum())
+           for phase in CYCLE_PHASES},
+        "band_fraction": float(1.0 - outside / controlled) if controlled > 0 else None,
+        "height_mean": height, "wind_at_height": float(wind_speed_at(height)),
+    }
 
 
 CYCLE_COLUMNS = (   # key, header, unit, scale

@@ -49,7 +49,7 @@ def main(argv=None) -> int:
         save(draw(flight), out / name)
         print(f"  wrote {out / name}")
     summary = flight_summary(flight)
-    for line in cycles_report(summary.get("cycles")):
+    for line in cycles_report(summary.get("pumping_cycles")):
         print(line)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"  wrote {out / 'summary.json'}")

@@ -38,11 +38,11 @@ def format_summary(summary: dict) -> str:
                      + (" (the flight failed)" if summary["solver_failed"] else ""))
     if "figures_of_eight" in summary:
         lines.append(f"  {'figures of eight':<20}{summary['figures_of_eight']:>10.1f}")
-    lines.extend(cycles_report(summary.get("cycles")))
+    lines.extend(cycles_report(summary.get("pumping_cycles")))
     return "\n".join(lines)
 
 
-def _assignments(items) -> dict:
+def set_overrides(items) -> dict:
     """--set KEY=VALUE items as nested overrides; a malformed one is refused in one line."""
     import yaml
     try:
@@ -52,7 +52,7 @@ def _assignments(items) -> dict:
         raise InputError(f"--set: {first}") from None
 
 
-def _duration(given: float | None, scenario) -> float:
+def flight_duration(given: float | None, scenario) -> float:
     """The flight's duration: finite, and at least one control step."""
     duration = scenario.duration if given is None else given
     step = 1.0 / scenario.rate_hz
@@ -80,8 +80,8 @@ def main(argv=None) -> int:
                         help="override a key of the scenario (dotted, a YAML value), e.g. "
                              "environment.v_ref=9.0 or autopilot.reel_in.winch.v_set_in=-2.5")
     args = parser.parse_args(argv)
-    scenario = load_scenario(args.scenario, _assignments(args.set))
-    duration = _duration(args.duration, scenario)
+    scenario = load_scenario(args.scenario, set_overrides(args.set))
+    duration = flight_duration(args.duration, scenario)
     out = None if args.no_record else (args.out or Path("out") / Path(args.scenario).stem)
     if out is not None and args.overwrite and out.is_dir():
         import shutil

@@ -46,7 +46,8 @@ STATIC_TOPIC_TYPES = {TF_STATIC_TOPIC: TF_MESSAGE}
 # one topic a value, for plotting tools that want them so)
 TELEMETRY = ("airspeed", "angle_of_attack", "sideslip", "lift_coefficient", "drag_coefficient",
              "lift_to_drag", "lift_to_drag_with_tether", "elevation", "azimuth", "course", "height",
-             "power_harvesting_factor", "tether_force_kite", "lift", "drag")
+             "power_harvesting_factor", "tether_force_kite", "lift", "drag",
+             "quasi_steady_force")
 # the particle model's mass properties in body axes (the rigidity check, thesis Fig 7.4)
 MASS_TELEMETRY = ("Ixx", "Iyy", "Izz", "Ixz", "cg_x", "cg_y", "cg_z")
 TOPIC_TYPES.update({f"telemetry/{name}": FLOAT64 for name in TELEMETRY + MASS_TELEMETRY})

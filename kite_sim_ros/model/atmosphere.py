@@ -85,3 +85,7 @@ class Environment(Checked):
         alpha = self.alpha if self.alpha is not None else DEFAULT_ALPHA.get(pid, 0.0)
         z0 = self.z0 if self.z0 is not None else DEFAULT_Z0.get(pid, 0.0)
         return pid, self.z_ref, z0, alpha, self.k
+
+    def wind_speed(self, z: float) -> float:
+        """The wind speed at height z, m/s (the profile the model flies in)."""
+        return self.v_ref * wind_factor(z, *self.profile_parameters())

@@ -96,6 +96,24 @@ def equivalent_tether_drag_coefficient(tether_cd, tether_length, tether_diameter
     return factor * tether_cd * tether_length * tether_diameter / wing_area
 
 
+def quasi_steady_tether_force(rho, wind_speed, wing_area, lift_coefficient, drag_coefficient,
+                              elevation, azimuth, reel_out_speed):
+    """The massless quasi-steady theory's tether force of crosswind flight (eq 7.2; Schmehl,
+    Noom and van der Vlugt 2013): F = ½ rho v_w² S C_R (1 + (C_L / C_D)²) (cos β cos φ − f)²,
+    f = v_ro / v_w, C_R = sqrt(C_L² + C_D²), with C_D the kite's and the tether's equivalent
+    (eq 7.1). 0 where the theory has no crosswind flight: no wind, no drag, or f at or above
+    cos β cos φ (reeling out as fast as the wind along the tether, or faster). It assumes
+    crosswind flight throughout: of a depowered reel-in it says nothing."""
+    if wind_speed <= 0.0 or drag_coefficient <= 0.0:
+        return 0.0
+    radial = math.cos(elevation) * math.cos(azimuth) - reel_out_speed / wind_speed
+    if radial <= 0.0:
+        return 0.0
+    glide = lift_coefficient / drag_coefficient
+    resultant = math.hypot(lift_coefficient, drag_coefficient)
+    return 0.5 * rho * wind_speed**2 * wing_area * resultant * (1.0 + glide**2) * radial**2
+
+
 def power_harvesting_factor(power, rho, wind_speed, wing_area):
     """ζ = P / (½ rho v_w³ S) (eq 2.2)."""
     flux = 0.5 * rho * wind_speed**3 * wing_area

@@ -80,6 +80,12 @@ def kite_attitude(initial: InitialState) -> np.ndarray:
         return Rotation.from_quat([x, y, z, w]).as_matrix()
     roll, pitch, yaw = (initial.attitude_deg if initial.attitude_deg is not None
                         else (0.0, initial.pitch_deg, 0.0))
+    return attitude_from_euler(roll, pitch, yaw)
+
+
+def attitude_from_euler(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """World-from-body rotation of roll, pitch, yaw (ZYX, deg) relative to level and facing
+    upwind (-x_W), as InitialState.attitude_deg."""
     ned = Rotation.from_euler("ZYX", [math.radians(180.0 + yaw), math.radians(pitch),
                                       math.radians(roll)]).as_matrix()
     return WORLD_FROM_NED @ ned

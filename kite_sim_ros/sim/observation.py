@@ -56,6 +56,7 @@ class Observation:
     braking: bool
     power: float                        # W, F_ground v_ro (mechanical, at the winch)
     power_harvesting_factor: float
+    quasi_steady_force: float           # N, the massless quasi-steady theory's at this state (eq 7.2)
     elevation: float
     azimuth: float
     distance: float

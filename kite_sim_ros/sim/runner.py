@@ -8,7 +8,8 @@ import time
 from pathlib import Path
 
 from .. import compile_cache
-from ..analysis.cycles import cycle_statistics
+from ..analysis.cycles import (cycle_statistics, flight_status, in_envelope,
+                               power_curve_statistics)
 from ..control.autopilot import Autopilot, AutopilotOutput
 from ..control.kite_state import KiteState
 from ..control.schedule import ControlRow, ControlSchedule
@@ -48,7 +49,16 @@ class Running:
 
 # what the cycle statistics read of each step
 _CYCLE_SERIES = ("times", "phases", "powers", "forces", "lengths", "reel_speeds", "speeds",
-                 "winch_modes", "f_lows", "f_highs", "alphas")
+                 "winch_modes", "f_lows", "f_highs", "alphas", "heights", "quasi_steady_forces")
+
+
+def _sample(o, command: AutopilotOutput | None) -> tuple:
+    """One step's values of _CYCLE_SERIES; without a command (the initial state) no phase,
+    mode or limits, as a bag has none before the autopilot's first message."""
+    phase, mode, (f_low, f_high) = (("", "", (math.nan, math.nan)) if command is None else
+                                    (command.phase, command.winch_mode, force_limits(command)))
+    return (o.time, phase, o.power, o.tether_force_ground, o.tether_length, o.reel_out_speed,
+            o.airspeed, mode, f_low, f_high, o.angle_of_attack, o.height, o.quasi_steady_force)
 
 
 class FlightStatistics:
@@ -58,8 +68,10 @@ class FlightStatistics:
 
     def __init__(self, first):
         self.start_length = first.tether_length
-        self.series = {name: Running() for name in ("power", "airspeed", "alpha", "beta", "force")}
-        self.window = {name: [] for name in _CYCLE_SERIES}
+        self.series = {name: Running()
+                       for name in ("power", "airspeed", "alpha", "beta", "force", "height")}
+        # the initial state, no phase yet: the first step's sample has a step before it
+        self.window = {name: [value] for name, value in zip(_CYCLE_SERIES, _sample(first, None))}
         self.completed: list[dict] = []
         self.failures = self.retries = 0
         self.last = first
@@ -68,7 +80,7 @@ class FlightStatistics:
         """One step's observation and the autopilot command that led to it (None: no autopilot)."""
         for name, value in (("power", o.power), ("airspeed", o.airspeed),
                             ("alpha", o.angle_of_attack), ("beta", o.sideslip),
-                            ("force", o.tether_force_ground)):
+                            ("force", o.tether_force_ground), ("height", o.height)):
             self.series[name].add(value)
         self.failures += o.solver.failed
         self.retries += o.solver.retries
@@ -79,10 +91,7 @@ class FlightStatistics:
     def _add_to_cycle(self, o, command: AutopilotOutput) -> None:
         """The window holds the samples from the one before the last POWER start on (the
         rectangle rule gives each sample the step before it, as over the whole flight)."""
-        limits = force_limits(command)
-        sample = (o.time, command.phase, o.power, o.tether_force_ground, o.tether_length,
-                  o.reel_out_speed, o.airspeed, command.winch_mode, limits[0], limits[1],
-                  o.angle_of_attack)
+        sample = _sample(o, command)
         window = self.window
         cycling = "power" in window["phases"]
         starts = command.phase == "power" and (not cycling or window["phases"][-1] != "power")
@@ -108,6 +117,7 @@ class FlightStatistics:
             "airspeed_min": s["airspeed"].low, "airspeed_max": s["airspeed"].high,
             "alpha_min_deg": deg(s["alpha"].low), "alpha_max_deg": deg(s["alpha"].high),
             "beta_min_deg": deg(s["beta"].low), "beta_max_deg": deg(s["beta"].high),
+            "status": flight_status(o.crashed, o.failed),
             "crashed": o.crashed, "crash_particle": o.crash_particle,
             "solver_failed": o.failed, "solver_message": o.solver.message if o.failed else "",
             "solver_failures": int(self.failures), "solver_retries": int(self.retries),
@@ -123,7 +133,9 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     is told before a long compile. The flight ends early, too, when the kite crashes or the
     solver fails it (the summary says which). The wall time and real-time factor are the
     flight's: the model's compile (or load) before it is `startup_time`. `name`: the scenario's,
-    for the bag's record of what flew."""
+    for the bag's record of what flew. The summary's power-curve statistics (`cycles`,
+    `mean_cycle_power`, `wind_at_height`, `band_fraction`, ...: analysis/cycles.py) are over the
+    complete pumping cycles; `pumping_cycles` lists them when the autopilot flew."""
     if announce is not None and not compile_cache.compiled_before():
         announce(compile_cache.COMPILING.format(folder=os.environ.get("NUMBA_CACHE_DIR", "")))
     began = time.perf_counter()
@@ -166,8 +178,12 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
             recorder.close()
     summary = stats.summary(time.perf_counter() - start)
     summary["startup_time"] = startup
+    cycles = stats.cycles()
+    summary.update(power_curve_statistics(cycles, scenario.environment.wind_speed,
+                                          stats.series["height"].mean))
+    summary["in_envelope"] = in_envelope(summary)
     if autopilot is not None:
-        summary["cycles"] = stats.cycles()
+        summary["pumping_cycles"] = cycles
         summary["figures_of_eight"] = autopilot.figures
     summary["stopped_by_signal"] = int(stopped)
     return summary

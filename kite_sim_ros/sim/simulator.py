@@ -298,6 +298,8 @@ class Simulator:
             tether_length=tether_length, reel_out_speed=v_ro, winch_set_speed=self._v_set,
             braking=bool(self._braking), power=power,
             power_harvesting_factor=obs.power_harvesting_factor(power, rho, wind[0], self.wing_area),
+            quasi_steady_force=obs.quasi_steady_tether_force(rho, float(wind[0]), self.wing_area,
+                                                             cl, cd + cd_t, elevation, azimuth, v_ro),
             elevation=elevation, azimuth=azimuth, distance=distance,
             course=obs.course_angle(kite_p[0], kite_v[0]), height=float(kite_p[0, 2]),
             mass_properties={"mass": float(total), **dict(zip(INERTIA_NAMES, map(float, inertia))),

@@ -9,12 +9,13 @@ import numpy as np
 from scipy.optimize import root
 
 from ..model.dynamics import IN_ELEVATOR, N_INPUTS, N_KITE, make_workspace, particle_forces
-from .initial_state import InitialState, kite_attitude, pack_state
+from .initial_state import InitialState, InitialStateError, attitude_from_euler, pack_state
 
 
 def _rigid_state(body_positions, height, speed, gamma, pitch, wind):
-    initial = InitialState(pitch_deg=math.degrees(pitch))
-    kite = np.array([0.0, 0.0, height]) + body_positions @ kite_attitude(initial).T
+    # the root finder may try any pitch on its way: the attitude, not a checked InitialState
+    attitude = attitude_from_euler(0.0, math.degrees(pitch), 0.0)
+    kite = np.array([0.0, 0.0, height]) + body_positions @ attitude.T
     # heading upwind (-x_W); the air-relative velocity descends at the flight-path angle gamma
     v = np.array([-speed * math.cos(gamma) + wind, 0.0, speed * math.sin(gamma)])
     return pack_state(np.zeros((0, 3)), kite, np.zeros((0, 3)), np.tile(v, (N_KITE, 1)), 1.0, 0.0)
@@ -54,12 +55,15 @@ def glide_trim(model, particles, elevator: float | None = None, airspeed: float 
                for c, e in ((0.6, 0.0), (0.3, -0.05), (1.0, 0.05)) for p in (0.0, -0.05, 0.05)]
     for first, pitch in guesses:
         solution = root(balance, (first, -0.05, pitch), method="hybr")
-        speed, _, _, _ = unpack(solution.x)
-        if solution.success and np.abs(balance(solution.x)).max() < 1e-8 and speed > 0:
+        speed, _, gamma, pitch = unpack(solution.x)
+        # a balance flying backwards or on its back solves the equations too: not a glide
+        upright = speed > 0 and abs(gamma) < math.pi / 2 and abs(pitch) < math.pi / 2
+        if solution.success and np.abs(balance(solution.x)).max() < 1e-8 and upright:
             break
     else:
-        raise RuntimeError(f"no steady glide (elevator {elevator}, airspeed {airspeed}): "
-                           f"{solution.message}")
+        given = (f"at {airspeed:g} m/s airspeed" if airspeed is not None
+                 else f"with the elevator at {math.degrees(elevator):g} deg")
+        raise InitialStateError(f"the kite finds no steady glide {given}")
     speed, trim_elevator, gamma, pitch = unpack(solution.x)
     initial = InitialState(position=(0.0, 0.0, height), pitch_deg=math.degrees(pitch),
                            velocity=(-speed * math.cos(gamma) + wind, 0.0, speed * math.sin(gamma)))
