@@ -76,6 +76,15 @@ def test_overrides_replace_single_keys_and_are_checked_like_the_file(tmp_path):
     plain = load_scenario("pumping_cycles")
     assert s.environment.v_ref == 9.0 and s.environment.z_ref == plain.environment.z_ref
     assert s.autopilot.power.force_alpha.ceiling == 0.97
+    # only that key: the reel-out's own gains and pattern stay the autopilot's (they are not a
+    # PhaseSettings()'s; a partial mapping had rebuilt the whole phase from the class's
+    # defaults, α never giving way, until kite_sweep showed it)
+    import dataclasses
+    power = plain.autopilot.power
+    assert s.autopilot.power == dataclasses.replace(
+        power, force_alpha=dataclasses.replace(power.force_alpha, ceiling=0.97))
+    assert s.autopilot.power.force_alpha.kp == 3.0 and s.autopilot.power.pattern.max_bank_deg == 40.0
+    assert s.autopilot.reel_in == plain.autopilot.reel_in
     assert s.autopilot.cycle == plain.autopilot.cycle          # the file's own overrides stay
     (tmp_path / "mine.yaml").write_text("cycle: {enabled: true}\n")    # a settings file of one's own
     named = tmp_path / "named.yaml"                             # `autopilot: FILE` takes keys too

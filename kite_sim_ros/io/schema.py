@@ -24,10 +24,12 @@ class ConfigError(ValueError):
         super().__init__(f"{where}: {field}: {message}")
 
 
-def _convert(tp, value, path, name):
+def _convert(tp, value, path, name, default=None):
     """`value` as read from a file (YAML numbers, lists, mappings) as the annotation `tp` wants
-    it: ints as floats, lists as tuples, mappings as dataclasses (built, so checked). The
-    bounds are the dataclass's own (model/fields.py)."""
+    it: ints as floats, lists as tuples, mappings as dataclasses (built, so checked; the keys a
+    mapping leaves out keep `default`'s values, the field's own default, which need not be the
+    class's: the autopilot's reel-out phase is not a PhaseSettings()). The bounds are the
+    dataclass's own (model/fields.py)."""
     base, optional = optional_base(tp)
     if value is None or (optional and value == "none"):
         if optional:
@@ -43,7 +45,8 @@ def _convert(tp, value, path, name):
                 continue
         raise ConfigError(path, name, f"has the wrong type (got {value!r})")
     if dataclasses.is_dataclass(base):
-        return build(base, value, path, prefix=name)
+        return build(base, value, path, prefix=name,
+                     defaults=default if isinstance(default, base) else None)
     if base is tuple or typing.get_origin(base) is tuple:
         args = typing.get_args(base)
         item = args[0] if args else float        # tuple[X, ...]; a bare tuple holds numbers
@@ -95,8 +98,18 @@ def merged(base: dict, overrides: dict) -> dict:
     return out
 
 
-def build(cls, data, path: str | Path, prefix: str = ""):
-    """An instance of dataclass `cls` from a mapping; raises ConfigError on the first bad field
+def _field_default(f: dataclasses.Field):
+    """A field's declared default (its factory's product), MISSING if it has none."""
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return dataclasses.MISSING
+
+
+def build(cls, data, path: str | Path, prefix: str = "", defaults=None):
+    """An instance of dataclass `cls` from a mapping, the keys it leaves out at `defaults`' values
+    (an instance of cls; None: the class's defaults); raises ConfigError on the first bad field
     (its dotted name under `prefix`). Nothing is half-built."""
     if not isinstance(data, dict):
         raise ConfigError(path, prefix or "<top level>", f"must be a mapping (got {data!r})")
@@ -111,11 +124,14 @@ def build(cls, data, path: str | Path, prefix: str = ""):
     kwargs = {}
     for f in fields:
         name = f"{prefix}.{f.name}" if prefix else f.name
+        default = getattr(defaults, f.name) if defaults is not None else _field_default(f)
         if f.name not in data:
-            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            if defaults is None and default is dataclasses.MISSING:
                 raise ConfigError(path, name, "missing")
+            if defaults is not None:
+                kwargs[f.name] = default
             continue
-        kwargs[f.name] = _convert(annotations[f.name], data[f.name], path, name)
+        kwargs[f.name] = _convert(annotations[f.name], data[f.name], path, name, default)
         try:                            # field by field, so the first bad one in the file is named
             check_value(kwargs[f.name], annotations[f.name], f.metadata, name)
         except SettingError as e:
