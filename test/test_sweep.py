@@ -228,3 +228,35 @@ def test_a_sweep_that_cannot_run_is_refused_in_one_line(tmp_path, capsys):
         assert main(["case5_ap2_glide", *args, "--out", out]) == 2, args
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and said in err[0], err
+
+
+def test_a_stopped_sweep_keeps_what_finished_and_resume_goes_on(tmp_path):
+    # SIGTERM (a batch system's stop) as SIGINT: the runs under way are cancelled, the rows of
+    # the finished ones stay, the exit code says which signal; --resume flies the rest
+    import signal
+    out = tmp_path / "stopped"
+    args = [str(Path(sys.executable).parent / "kite_sweep"), "pumping_cycles", "--duration", "60",
+            "--axis", "environment.v_ref=8:10:0.5", "--workers", "2", "--out", str(out)]
+    sweep = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240.0
+    while not read_rows_safely(out) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    sweep.send_signal(signal.SIGTERM)
+    _, err = sweep.communicate(timeout=120)
+    assert sweep.returncode == 128 + signal.SIGTERM, err
+    kept = read_rows(out)
+    assert 1 <= len(kept) < 5 and "--resume goes on" in err
+    finished = subprocess.run([*args, "--resume"], capture_output=True, text=True, timeout=600)
+    assert finished.returncode == 0, finished.stderr
+    rows = {r["run"]: r for r in read_rows(out)}
+    assert len(rows) == 5 and {r["status"] for r in rows.values()} == {"ok"}
+    for row in kept:                                 # not flown again
+        assert rows[row["run"]]["wall_time"] == row["wall_time"]
+
+
+def read_rows_safely(folder):
+    """The rows so far, [] while the first is being written."""
+    try:
+        return read_rows(folder)
+    except OSError:
+        return []

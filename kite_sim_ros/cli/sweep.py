@@ -10,7 +10,8 @@ import sys
 import time
 from pathlib import Path
 
-from ..sweep.figures import draw_all, outcome, OUTCOMES
+from ..io.signals import StopSignals
+from ..sweep.figures import OUTCOMES, draw_all, outcome
 from ..sweep.flight import failed_row, load_run
 from ..sweep.grid import grid, parse_axis, run_name
 from ..sweep.results import (MANIFEST, RESULTS_CSV, RESULTS_PARQUET, Results, read_manifest,
@@ -150,20 +151,24 @@ def main(argv=None) -> int:
 
 
 def _fly(runs, named, results, duration, args) -> None:
-    """The runs on Dask, each row written as it lands; Ctrl-C stops with what finished kept."""
+    """The runs on Dask, each row written as it lands. SIGINT or SIGTERM stops the sweep: the
+    runs under way are cancelled, what finished is kept, the exit code is 128 + the signal."""
     from ..sweep.engine import dask_client, fly_all
     if args.scheduler is None:
         _compile_once(runs[0][1])
+    stop = StopSignals()
     try:
         with dask_client(args.workers, args.scheduler) as client, \
                 progress_bar(len(runs), "runs", "kite_sweep") as progress:
-            for done, (name, row) in enumerate(fly_all(client, runs, duration), start=1):
+            for done, (name, row) in enumerate(fly_all(client, runs, duration, stop), start=1):
                 results.add({**named[name], "run": name, **row})
                 progress(done)
-    except KeyboardInterrupt:
+    finally:
+        stop.restore()
+    if stop():
         print(f"kite_sweep: stopped; {len(results.rows)} of {len(named)} runs are in "
               f"{args.out} (--resume goes on)", file=sys.stderr)
-        raise SystemExit(130) from None
+        raise SystemExit(128 + stop())
 
 
 def _compile_once(scenario) -> None:

@@ -10,6 +10,7 @@ import uuid
 from .flight import failed_row, fly
 
 CONNECT_TIMEOUT = "20s"     # for --scheduler: a wrong address is said, not waited on forever
+POLL = 0.5                 # s between looks at a stop request while runs fly
 
 
 @contextlib.contextmanager
@@ -31,18 +32,29 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         yield client
 
 
-def fly_all(client, runs: list[tuple[str, object]], duration: float | None):
+def fly_all(client, runs: list[tuple[str, object]], duration: float | None, stop=None):
     """Yield (name, row) for each (name, Scenario) in `runs` as it finishes. A worker that dies
-    under a run (the scheduler gives up on it, KilledWorker) makes that run's row failed."""
-    from distributed import as_completed
+    under a run (the scheduler gives up on it, KilledWorker) makes that run's row failed.
+    `stop()`, asked every POLL seconds, ends the sweep when it returns non-zero: the runs not
+    finished are cancelled."""
+    from distributed import wait
     token = uuid.uuid4().hex[:8]        # task keys unique on a cluster that others share
-    futures = {client.submit(fly, scenario, duration, key=f"kite-run-{token}-{k}", pure=False): name
+    pending = {client.submit(fly, scenario, duration, key=f"kite-run-{token}-{k}", pure=False): name
                for k, (name, scenario) in enumerate(runs)}
-    for future in as_completed(futures):
-        name = futures.pop(future)
-        try:
-            row = future.result()
-        except Exception as e:           # the task could not run: a dead worker, a lost one
-            row = failed_row(e)
-        future.release()
-        yield name, row
+    try:
+        while pending and not (stop is not None and stop()):
+            try:
+                done, _ = wait(list(pending), timeout=POLL, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            for future in done:
+                name = pending.pop(future)
+                try:
+                    row = future.result()
+                except Exception as e:       # the task could not run: a dead worker, a lost one
+                    row = failed_row(e)
+                future.release()
+                yield name, row
+    finally:
+        if pending:
+            client.cancel(list(pending))
