@@ -88,3 +88,19 @@ def test_kite_validate_reports_the_documented_json_from_the_console(simulated):
         # angles in degrees: the floor above in degrees, not radians
         assert 0.01 < row["alpha"]["rmse"] < 0.3
     assert 0.0 <= summary["length_budget_swing_m"] < 2.0
+    # every window's tether fitted to the measured tension
+    from kite_sim_ros.validation.replay import TENSION_FIT_TOLERANCE
+    assert summary["tension_fit_missed"] == 0
+    assert summary["tension_fit_worst"] < TENSION_FIT_TOLERANCE
+
+
+def test_a_window_whose_tension_no_tether_length_gives_is_counted(simulated):
+    # a log's tension of 1 N: even the tether's own weight pulls more, no length gives it; the
+    # window starts from the stretched chord at its own tension and the summary says so
+    import dataclasses
+    from kite_sim_ros.validation.replay import validate
+    log = read_flight_log(simulated)
+    slack = dataclasses.replace(log, tether_tension=np.full_like(log.tether_tension, 1.0))
+    summary = validate(slack, settings=ReplaySettings(horizons=(0.5,), every=2.0)).summary()
+    assert summary["tension_fit_missed"] == summary["windows"] == 3
+    assert summary["tension_fit_worst"] > 10.0                   # 1000 % off, and more

@@ -39,7 +39,10 @@ def table(summary: dict) -> list[str]:
              + (f", {summary['skipped_for_gaps']} skipped for gaps" if summary["skipped_for_gaps"]
                 else "")
              + (f", {summary['ended_early']} ended early (crash or solver failure)"
-                if summary["ended_early"] else ""),
+                if summary["ended_early"] else "")
+             + (f", {summary['tension_fit_missed']} started off the measured tension (no "
+                f"tether length gives it; worst {100 * summary['tension_fit_worst']:.0f} %)"
+                if summary["tension_fit_missed"] else ""),
              f"the log's length budget (distance gained less tether reeled and stretched) "
              f"swings by {summary['length_budget_swing_m']:.1f} m; a taut tether's shape "
              "holds about a metre (docs/validation.md)",

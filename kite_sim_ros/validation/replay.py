@@ -44,6 +44,10 @@ TETHERS = ("model", "measured")
 # samples of commands before a window's start run through the actuator model, so that the
 # surfaces start where the commands left them (0.5 s: ten of the servo's time constants)
 ACTUATOR_HISTORY = 25
+# a window whose fitted tether starts further than this from the measured tension is counted:
+# the fit found no length that gives it (where one exists the fit reaches it to 0.1 %, and the
+# kite's loaded shape, millimetres at the tether's end, moves it by a few tenths of a per cent)
+TENSION_FIT_TOLERANCE = 0.01
 # the length budget's rate that --winch kinematic adds to the reel speed: a quadratic over 2 s,
 # which keeps the figure of eight's swing (10 m/s over seconds in FC114) and leaves out what a
 # tether of the model makes itself within a second (a simulated log replays as with `speed`)
@@ -77,6 +81,9 @@ class Track:
     measured: dict = field(default_factory=dict)    # {quantity: (k,) or (k, 3)}
     simulated: dict = field(default_factory=dict)
     ended: str = ""                                 # "", "crashed" or "failed"
+    # the tension the fitted tether starts at, over the measured (tether: model; NaN otherwise):
+    # 0 where the fit found a length that gives it, else the stretched chord's own
+    start_tension_error: float = math.nan
 
 
 def measured_quantities(log: FlightLog, frame: WindFrame) -> dict:
@@ -192,6 +199,8 @@ def replay_window(sim: Simulator, log: FlightLog, frame: WindFrame, wind: np.nda
     reel_speed = reel_speeds(log, settings, tether) if reel_speed is None else reel_speed
     end = min(len(log.t) - 1, int(np.searchsorted(log.t, log.t[k0] + seconds + 1e-9)) - 1)
     obs = sim.reset(initial_state(log, frame, k0, float(reel_speed[k0])))
+    start_tension_error = (obs.tether_force_ground / log.tether_tension[k0] - 1.0
+                           if settings.tether == "model" else math.nan)
     first = max(0, k0 - ACTUATOR_HISTORY)
     sim.set_actuators(sim.actuator_response(log.deflections[first:k0],
                                             np.diff(log.t[first:k0])) if k0 > first
@@ -200,7 +209,7 @@ def replay_window(sim: Simulator, log: FlightLog, frame: WindFrame, wind: np.nda
     if settings.tether == "measured":
         sim.set_external_force(tether_pull(log, k0, obs, tether))
     obs = sim.settle_structure()
-    track = Track(t=log.t[k0 + 1:end + 1] - log.t[k0])
+    track = Track(t=log.t[k0 + 1:end + 1] - log.t[k0], start_tension_error=start_tension_error)
     rows = []
     for k in range(k0, end):
         sim.set_wind(wind[k], obs.position[2])
@@ -288,6 +297,11 @@ class Validation:
         return {"kite": self.kite, "file": self.file, "windows": len(self.tracks),
                 "skipped_for_gaps": self.skipped,
                 "ended_early": sum(1 for t in self.tracks if t.ended),
+                # windows whose tether fit found no length that gives the measured tension
+                "tension_fit_missed": sum(1 for t in self.tracks
+                                          if abs(t.start_tension_error) > TENSION_FIT_TOLERANCE),
+                "tension_fit_worst": max((abs(t.start_tension_error) for t in self.tracks
+                                          if math.isfinite(t.start_tension_error)), default=None),
                 "wind_heading_deg": math.degrees(self.frame.heading),
                 "length_budget_swing_m": self.length_budget_swing,
                 "horizons": self.horizons}
