@@ -15,14 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from kite_sim_ros.io.flight_log import read_flight_log
-from kite_sim_ros.paths import config_dir
 from kite_sim_ros.sweep.figures import power_curve
 from kite_sim_ros.sweep.results import read_manifest, read_rows
-from kite_sim_ros.validation.reel_out import reel_out_means
+from kite_sim_ros.validation.reel_out import (FC114_CYCLE, FC114_LOG, FC114_REEL_OUT_START,
+                                              reel_out_means)
 
-FLIGHT_LOG = config_dir() / "flightdata" / "ap2_fc114_reel_out.csv"
-REEL_OUT_START = 0.8           # s: the log's reel-out (config/flightdata/README.md)
-FLIGHT_CYCLE_KW = 4.93         # the whole cycle's mean power (config/flightdata/README.md)
+FLIGHT_CYCLE_KW = FC114_CYCLE["mean_power_kW"]
 
 
 def main(argv=None) -> int:
@@ -31,10 +29,10 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=Path("docs/power_curve.png"))
     args = parser.parse_args(argv)
     rows, manifest = read_rows(args.folder), read_manifest(args.folder)
-    log = read_flight_log(FLIGHT_LOG)
-    reel_out = log.t >= REEL_OUT_START
+    log = read_flight_log(FC114_LOG)
+    reel_out = log.t >= FC114_REEL_OUT_START
     wind = float(np.mean(np.linalg.norm(log.wind_ned[reel_out, :2], axis=1)))
-    means = reel_out_means(log, start=REEL_OUT_START)
+    means = reel_out_means(log, start=FC114_REEL_OUT_START)
     fig = power_curve(rows, list(manifest["axes"]), f"{manifest['scenario']}: the AP2 over the "
                       "wind, by the shipped autopilot")
     ax = fig.axes[0]

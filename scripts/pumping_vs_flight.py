@@ -15,21 +15,18 @@ import math
 import sys
 
 from kite_sim_ros.io.flight_log import read_flight_log
-from kite_sim_ros.paths import config_dir
 from kite_sim_ros.sim.runner import run_scenario
 from kite_sim_ros.sim.scenario import load_scenario
-from kite_sim_ros.validation.reel_out import reel_out_means
+from kite_sim_ros.validation.reel_out import (FC114_CYCLE, FC114_LOG, FC114_REEL_OUT_START,
+                                              reel_out_means)
 
-FLIGHT_LOG = config_dir() / "flightdata" / "ap2_fc114_reel_out.csv"
-REEL_OUT_START = 0.8                # s: the log's reel-out (config/flightdata/README.md)
-# the whole cycle, of which the log holds the reel-out only (config/flightdata/README.md)
-FLIGHT_CYCLE = {"mean_power_kW": 4.93, "cycle_s": 49.3}
 COLUMNS = ("mean_power_kW", "cycle_s", "tension_kN", "reel_speed", "reel_out_power_kW",
            "airspeed", "alpha_deg", "stroke_m")
 
 
 def flight_row() -> dict:
-    return {**FLIGHT_CYCLE, **reel_out_means(read_flight_log(FLIGHT_LOG), start=REEL_OUT_START)}
+    return {**FC114_CYCLE,
+            **reel_out_means(read_flight_log(FC114_LOG), start=FC114_REEL_OUT_START)}
 
 
 def kite_rows(kite: str, seconds: float) -> list[dict]:

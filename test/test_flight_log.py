@@ -11,14 +11,13 @@ from processes import console_command
 from kite_sim_ros.io.flight_log import COLUMNS, read_flight_log
 from kite_sim_ros.io.schema import ConfigError
 from kite_sim_ros.model import observables
-from kite_sim_ros.paths import config_dir
-from kite_sim_ros.validation.reel_out import reel_out_means
+from kite_sim_ros.validation.reel_out import FC114_LOG, FC114_REEL_OUT_START, reel_out_means
 from kite_sim_ros.validation.replay import length_budget
 from kite_sim_ros.validation.frames import (WindFrame, air_velocity_body, euler_ned,
                                            quaternion_wxyz)
 from kite_sim_ros.sim.initial_state import InitialState, kite_attitude
 
-FLIGHT = config_dir() / "flightdata" / "ap2_fc114_reel_out.csv"
+FLIGHT = FC114_LOG
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +40,7 @@ def test_the_reel_outs_means_are_the_facts_its_readme_states(log):
     """config/flightdata/README.md, from the original file: in the reel-out (0.8-27.1 s) mean
     tension 1.56 kN at 5.9 m/s, 10.1 kW, airspeed 28.5 m/s, alpha 4.1 deg (to the digits it
     gives); the stroke is the distance gained less the length budget's change (replay.py)."""
-    means = reel_out_means(log, start=0.8)
+    means = reel_out_means(log, start=FC114_REEL_OUT_START)
     assert means["tension_kN"] == pytest.approx(1.56, abs=0.005)
     assert means["reel_speed"] == pytest.approx(5.9, abs=0.05)
     assert means["reel_out_power_kW"] == pytest.approx(10.1, abs=0.05)

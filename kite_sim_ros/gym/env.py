@@ -19,8 +19,8 @@ import numpy as np
 
 from ..control.commands import Inputs
 from ..control.kite_state import KiteState
+from ..sim.runner import build
 from ..sim.scenario import Scenario, load_scenario
-from ..sim.simulator import Simulator
 
 # the observation's entries, in order, with their bounds (physical: a flying kite stays inside)
 OBSERVATION = (
@@ -84,10 +84,8 @@ class KiteEnv(gym.Env):
     def __init__(self, scenario: str | Scenario = "pumping_cycles", *, dt: float | None = None,
                  reward: Callable | None = None, azimuth_noise_deg: float = 0.0):
         self.scenario = load_scenario(scenario) if not isinstance(scenario, Scenario) else scenario
-        s = self.scenario
-        self.sim = Simulator(s.kite, environment=s.environment, tether=s.tether,
-                             initial=s.initial, solver=s.solver, winch=s.winch, ground=s.ground)
-        self.dt = dt if dt is not None else 1.0 / s.rate_hz
+        self.sim, _ = build(self.scenario)          # the Simulator kite_run flies
+        self.dt = dt if dt is not None else 1.0 / self.scenario.rate_hz
         self.sim.warm_up(self.dt)
         self.reward_function = reward if reward is not None else PowerReward()
         self.azimuth_noise = azimuth_noise_deg

@@ -67,6 +67,7 @@ class InitialState(Checked):
         return (np.array(self.position, float) if self.position is not None
                 else np.array([0.0, 0.0, DEFAULT_HEIGHT]))
 
+
 # how much longer than its chord a fitted tether may be (its bow and sag), a fraction, and the
 # step of the lengths tried on the way there, a fraction of the chord
 BOWED_EXCESS = 0.1

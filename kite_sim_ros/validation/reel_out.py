@@ -7,6 +7,14 @@ import math
 import numpy as np
 
 from ..io.flight_log import FlightLog
+from ..paths import config_dir
+
+# FC114, the shipped AP2 flight (config/flightdata/README.md): the log holds one reel-out, which
+# starts at REEL_OUT_START; of the whole cycle, whose reel-in is held out, the README gives the
+# mean power and the time
+FC114_LOG = config_dir() / "flightdata" / "ap2_fc114_reel_out.csv"
+FC114_REEL_OUT_START = 0.8          # s
+FC114_CYCLE = {"mean_power_kW": 4.93, "cycle_s": 49.3}
 
 
 def reeled_length(log: FlightLog) -> np.ndarray:
