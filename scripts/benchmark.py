@@ -2,15 +2,23 @@
 """Benchmarks of kite_sim_ros, printed as tables. Timings are measured here, never asserted in tests.
 
     python scripts/benchmark.py [--repeat N] [SECTION ...]
+    python scripts/benchmark.py batch --kites N --json
 
 Sections: particles (basin-hopping fit cold versus cached load); solvers (per solver, AP2 with
 6 tether segments over 60 s of thesis case 1 and of a manoeuvre: wall time per 20 ms step, work
 per step, deviation from an rtol 1e-8 reference; then radau_iia's cost for 6..48 segments);
-recording (what writing every topic to an MCAP bag adds to a step).
+recording (what writing every topic to an MCAP bag adds to a step); loop (what a user runs:
+kite_run's flight of case 1 recording odom, the winch and the power, and of the pumping cycles
+with the autopilot, beside the solver calls alone); batch (sim/batch.py: kite-steps per second
+of N kites of case 1 stepped together, N = 1, 8, 64, beside one Simulator.step at a time; with
+--kites N --json one line {"kites", "kite_steps_per_s", "single_kite_steps_per_s"}).
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
+import os
 import statistics
 import tempfile
 import time
@@ -196,20 +204,116 @@ def bench_recording(repeat: int, steps: int = 500, dt: float = 0.02) -> None:
     print(f"bag size: {size / steps / 1000:.1f} kB per step")
 
 
-SECTIONS = {"particles": bench_particles, "solvers": bench_solvers, "recording": bench_recording}
+def bench_loop(repeat: int, seconds: float = 60.0) -> None:
+    """kite_run's flight (sim/runner.run_scenario) against its solver calls alone."""
+    from kite_sim_ros.sim.runner import run_scenario
+    from kite_sim_ros.sim.scenario import load_scenario
+    flights = (("case1_rigidity", ["odom", "winch/state", "power"]), ("pumping_cycles", "none"))
+    print(f"The loop: kite_run's flight, {seconds:g} s simulated, radau_iia; RTF = simulated / wall "
+          f"time of the flight (the compile or cache load before it excluded)")
+    print(f"{'scenario':<16}{'recording':<28}{'RTF':>7}{'ms/sim s':>10}{'solver RTF':>12}"
+          f"{'solver share':>14}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, record in flights:
+            scenario = dataclasses.replace(load_scenario(name), record=record)
+            solver_time = []
+            real = Simulator.step
+
+            def timed(sim, dt, inputs=Inputs()):
+                o = real(sim, dt, inputs)
+                solver_time.append(o.solver.wall_time)
+                return o
+            Simulator.step = timed
+            try:
+                summary = run_scenario(scenario, Path(tmp) / name if record != "none" else None,
+                                       duration=seconds)
+            finally:
+                Simulator.step = real
+            flown, wall = summary["sim_time"], summary["wall_time"]
+            solver = sum(solver_time)
+            label = ", ".join(record) if record != "none" else "none"
+            print(f"{name:<16}{label:<28}{flown / wall:>7.0f}{1000 * wall / flown:>10.1f}"
+                  f"{flown / solver:>12.0f}{solver / wall:>14.0%}")
+    print("(solver share: the solver calls' part of the flight's wall time; the rest is the "
+          "observation,\n the autopilot, the statistics and the recording, in Python)")
+
+
+def _case1(n: int) -> list:
+    return [Simulator("ap2", environment=Environment(v_ref=35.0)) for _ in range(n)]
+
+
+def _batch_rates(kites: int, threads: int | None, warm: float = 10.0, seconds: float = 4.0,
+                 dt: float = 0.02) -> tuple[float, float]:
+    """(kite-steps per second of a batch of `kites`, of one Simulator.step at a time), over
+    `seconds` of case 1 after `warm` s (the launch transient), in one run."""
+    from kite_sim_ros.sim.batch import BatchSimulator
+    steps, warm_steps = int(round(seconds / dt)), int(round(warm / dt))
+    single = _case1(1)[0]
+    for _ in range(warm_steps):
+        single.step(dt)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        single.step(dt)
+    single_rate = steps / (time.perf_counter() - t0)
+    batch = BatchSimulator(_case1(kites), threads=threads)
+    for _ in range(warm_steps):
+        batch.step(dt)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        batch.step(dt)
+    rate = kites * steps / (time.perf_counter() - t0)
+    batch.close()
+    return rate, single_rate
+
+
+def bench_batch(repeat: int, kites: int | None = None, as_json: bool = False) -> None:
+    Simulator("ap2").step(0.02)                 # compile or load outside the timing
+    if as_json:
+        rate, single = _batch_rates(kites, None)
+        print(json.dumps({"kites": kites, "kite_steps_per_s": rate,
+                          "single_kite_steps_per_s": single}))
+        return
+    cores = os.cpu_count() or 1
+    print(f"Batch: N AP2 kites of case 1 (6 segments, v_ref 35 m/s), 20 ms steps, 4 s after 10 s "
+          f"of launch; {cores} cores; the state rows only (no Observation objects)")
+    print(f"{'kites':>6}{'threads':>8}{'kite-steps/s':>14}{'single':>9}{'x single':>10}"
+          f"{'per core':>10}{'ms/sim s':>10}")
+    for n in (kites,) if kites else (1, 8, 64):
+        for threads in sorted({1, min(cores, n)}):
+            rate, single = _batch_rates(n, threads)
+            print(f"{n:>6}{threads:>8}{rate:>14.0f}{single:>9.0f}{rate / single:>10.2f}"
+                  f"{rate / single / threads:>10.2f}{50_000.0 / rate:>10.2f}")
+    print("(single: one Simulator.step at a time, with its Observation, in the same run; x single: "
+          "the batch's\n rate over it; per core: that over the threads; ms/sim s: wall ms per "
+          "simulated second of one kite,\n the peers' figure: KiteModels.jl KPS4 1.3, "
+          "SymbolicAWEModels.jl 2.9)")
+
+
+SECTIONS = {"particles": bench_particles, "solvers": bench_solvers, "recording": bench_recording,
+            "loop": bench_loop, "batch": bench_batch}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     parser.add_argument("sections", nargs="*", help=f"any of {', '.join(SECTIONS)} (default all)")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--kites", type=int, help="batch: this many kites only")
+    parser.add_argument("--json", action="store_true", help="batch --kites N: one JSON line")
     args = parser.parse_args()
     unknown = set(args.sections) - set(SECTIONS)
     if unknown:
         parser.error(f"unknown section {', '.join(sorted(unknown))}")
+    if args.kites is not None and args.kites < 1:
+        parser.error("--kites must be >= 1")
+    if args.json and (args.sections != ["batch"] or args.kites is None):
+        parser.error("--json is for: batch --kites N --json")
     for name in args.sections or SECTIONS:
-        SECTIONS[name](args.repeat)
-        print()
+        if name == "batch":
+            bench_batch(args.repeat, args.kites, args.json)
+        else:
+            SECTIONS[name](args.repeat)
+        if not args.json:
+            print()
 
 
 if __name__ == "__main__":

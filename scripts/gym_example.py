@@ -1,13 +1,16 @@
 """KiteSim/AP2-v0 through the Gymnasium interface (docs/gym.md): a random policy, the neutral
 one (surfaces centred, drum held) and the shipped autopilot, each for one episode; their
-returns, the energy the winch took in, and how each episode ended.
+returns, the energy the winch took in, and how each episode ended. Then the random policy on
+--kites kites at once through the vector environment over the batch stepper (KiteVectorEnv),
+until every kite's first episode has ended: their returns and the steps per second.
 
-    python scripts/gym_example.py [--seconds 60] [--seed 0]
+    python scripts/gym_example.py [--seconds 60] [--seed 0] [--kites 8]
 """
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -41,10 +44,29 @@ def autopilot_policy(env):
     return policy
 
 
+def vector_episodes(kites: int, seconds: float, seed: int) -> tuple[np.ndarray, float]:
+    """Each kite's first-episode return under the random policy, and the kite-steps per second."""
+    envs = gym.make_vec("KiteSim/AP2-v0", num_envs=kites, vectorization_mode="vector_entry_point",
+                        max_episode_steps=int(round(seconds * 50.0)))
+    envs.action_space.seed(seed)
+    envs.reset(seed=seed)
+    returns, done, steps = np.zeros(kites), np.zeros(kites, bool), 0
+    began = time.perf_counter()
+    while not done.all():
+        _, reward, terminated, truncated, _ = envs.step(envs.action_space.sample())
+        returns += np.where(done, 0.0, reward)
+        done |= terminated | truncated
+        steps += 1
+    rate = kites * steps / (time.perf_counter() - began)
+    envs.close()
+    return returns, rate
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seconds", type=float, default=60.0, help="the episode's length, s")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--kites", type=int, default=8, help="kites of the vector env (0: none)")
     args = parser.parse_args(argv)
     env = gym.make("KiteSim/AP2-v0",
                    max_episode_steps=int(round(args.seconds * 50.0)))
@@ -57,6 +79,10 @@ def main(argv=None) -> int:
         r = episode(env, policy, args.seed)
         print(f"{name:10s} {r['return']:9.1f} {r['energy_kJ']:10.1f} {r['seconds']:8.1f}  "
               f"{r['ended']}", flush=True)
+    if args.kites > 0:
+        returns, rate = vector_episodes(args.kites, args.seconds, args.seed)
+        print(f"random on {args.kites} kites (KiteVectorEnv): returns "
+              f"{', '.join(f'{r:.1f}' for r in returns)}; {rate:.0f} kite-steps/s")
     return 0
 
 

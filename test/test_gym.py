@@ -80,3 +80,46 @@ def test_the_autopilot_through_the_env_harvests_the_winchs_energy_and_a_random_s
             break
     assert terminated and info["crashed"]
     assert returns < total - kite.reward_function.crash_penalty / 2
+
+
+# --- the vector environment over the batch stepper ------------------------------------------
+
+def test_the_vector_env_is_n_kite_envs_stepped_together_to_the_bit():
+    n, steps = 3, 60
+    envs = gym.make_vec(kite_gym.ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+    assert isinstance(envs, kite_gym.KiteVectorEnv) and envs.max_episode_steps == 3000
+    singles = [kite_gym.KiteEnv() for _ in range(n)]
+    observations, _ = envs.reset(seed=1)
+    assert envs.observation_space.contains(observations)
+    for k, single in enumerate(singles):
+        assert np.array_equal(single.reset(seed=1)[0], observations[k])
+    actions = np.random.default_rng(5).uniform(-0.3, 0.3, (steps, n, 4)).astype(np.float32)
+    for step in range(steps):
+        observations, rewards, terminated, truncated, info = envs.step(actions[step])
+        assert envs.observation_space.contains(observations)
+        for k, single in enumerate(singles):
+            o, r, term, trunc, i = single.step(actions[step, k])
+            assert np.array_equal(o, observations[k]) and r == rewards[k]
+            assert (term, trunc) == (terminated[k], truncated[k])
+            assert i["power"] == info["power"][k] and i["time"] == info["time"][k]
+    assert len(set(map(tuple, observations))) == n           # three different flights
+    envs.close()
+
+
+def test_the_vector_env_truncates_and_resets_an_episode_at_the_next_step():
+    envs = kite_gym.KiteVectorEnv(2, max_episode_steps=5, azimuth_noise_deg=10.0)
+    first, _ = envs.reset(seed=0)
+    assert first[0, 1] != first[1, 1]                     # each kite its own start's azimuth
+    hold = np.zeros((2, 4), np.float32)
+    for step in range(5):
+        observations, rewards, terminated, truncated, info = envs.step(hold)
+    assert truncated.all() and not terminated.any() and info["time"] == pytest.approx([0.1, 0.1])
+    observations, rewards, terminated, truncated, info = envs.step(hold)
+    assert (info["time"] == 0.0).all() and (rewards == 0.0).all()     # new starts, no reward
+    assert not (truncated.any() or terminated.any())
+    assert not np.array_equal(observations, first)      # drawn afresh from the generator
+    observations, *_ , info = envs.step(hold)
+    assert info["time"] == pytest.approx([0.02, 0.02])
+    with pytest.raises(ValueError, match="shape"):
+        envs.step(np.zeros(4))
+    envs.close()

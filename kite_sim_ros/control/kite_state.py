@@ -3,7 +3,6 @@ kite_sim's topics (the autopilot node): the same data either way, so the same co
 both. Vectors in `map` (the wind frame: x downwind, z up), attitude world-from-body (FRD)."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,5 +48,4 @@ class KiteState:
     def bank(self) -> float:
         """Roll of the wings out of the sphere's tangent plane, > 0 right wing towards the ground
         station: a positive bank tilts the lift to the right and turns the course up (χ̇ > 0)."""
-        e_r = self.position / np.linalg.norm(self.position)
-        return math.asin(max(-1.0, min(1.0, -float(self.attitude[:, 1] @ e_r))))
+        return obs.bank_angle(self.position, self.attitude)

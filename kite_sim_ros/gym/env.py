@@ -17,7 +17,7 @@ from typing import Callable
 import gymnasium as gym
 import numpy as np
 
-from ..control.commands import Inputs
+from ..control.commands import CommandLimits, Inputs
 from ..control.kite_state import KiteState
 from ..sim.runner import build
 from ..sim.scenario import Scenario, load_scenario
@@ -44,21 +44,48 @@ OBSERVATION_LOW = np.array([b[1] for b in OBSERVATION], np.float32)
 OBSERVATION_HIGH = np.array([b[2] for b in OBSERVATION], np.float32)
 
 
+def observation_vector(elevation, azimuth, course, bank, airspeed, alpha, beta, p, q, r,
+                       tether_force, tether_length, reel_out_speed) -> np.ndarray:
+    """OBSERVATION's entries, float32, clipped to the bounds: of one kite (scalars, shape
+    (len(OBSERVATION),)) or of many ((N,) arrays, shape (N, len(OBSERVATION)))."""
+    values = np.stack(np.broadcast_arrays(
+        elevation, azimuth, np.sin(course), np.cos(course), bank, airspeed, alpha, beta, p, q, r,
+        1e-3 * np.asarray(tether_force), tether_length, reel_out_speed), axis=-1).astype(float)
+    return np.clip(np.nan_to_num(values), OBSERVATION_LOW, OBSERVATION_HIGH).astype(np.float32)
+
+
 def observe(state: KiteState) -> np.ndarray:
     """(len(OBSERVATION),) float32 of a kite state, clipped to the bounds."""
-    course = state.course
     p, q, r = state.body_rates
-    values = np.array([state.elevation, state.azimuth, math.sin(course), math.cos(course),
-                       state.bank, state.airspeed, state.angle_of_attack, state.sideslip, p, q, r,
-                       1e-3 * state.tether_force, state.tether_length, state.reel_out_speed])
-    return np.clip(np.nan_to_num(values), OBSERVATION_LOW, OBSERVATION_HIGH).astype(np.float32)
+    return observation_vector(state.elevation, state.azimuth, state.course, state.bank,
+                              state.airspeed, state.angle_of_attack, state.sideslip, p, q, r,
+                              state.tether_force, state.tether_length, state.reel_out_speed)
+
+
+def action_inputs(action, limits: CommandLimits) -> Inputs:
+    """The command of an action: the surfaces at ±1 their full deflection, the winch at +1
+    its fastest reel-out, -1 its fastest reel-in."""
+    a = np.clip(np.asarray(action, float), -1.0, 1.0)
+    deflections = a[:3] * np.array(limits.deflection)
+    speed = a[3] * (limits.reel_out if a[3] >= 0 else limits.reel_in)
+    return Inputs(*deflections, winch_speed=float(speed))
+
+
+def drawn_start(initial, rng: np.random.Generator, azimuth_noise_deg: float):
+    """The scenario's start, its azimuth drawn uniformly within ± azimuth_noise_deg (0: as it
+    is, and nothing drawn)."""
+    if not azimuth_noise_deg:
+        return initial
+    offset = rng.uniform(-azimuth_noise_deg, azimuth_noise_deg)
+    return dataclasses.replace(initial, azimuth_deg=initial.azimuth_deg + offset)
 
 
 @dataclass(frozen=True)
 class PowerReward:
     """The energy the winch takes in a step (kJ: P dt / 1000, negative while reeling in), less
     `tension_penalty` kJ per second and per kN outside [low_force, high_force], and
-    `crash_penalty` kJ when the kite crashes or the solver fails it."""
+    `crash_penalty` kJ when the kite crashes or the solver fails it. Works on one kite's
+    Observation and on many kites' columns (sim/batch.py: KitesView) alike."""
     low_force: float = 200.0           # N: below it the tether is slack
     high_force: float = 6000.0         # N: above it the tether or the drive is overloaded
     tension_penalty: float = 1.0
@@ -66,11 +93,10 @@ class PowerReward:
 
     def __call__(self, previous, current, dt: float) -> float:
         force = current.tether_force_ground
-        outside = max(0.0, self.low_force - force) + max(0.0, force - self.high_force)
+        outside = np.maximum(0.0, self.low_force - force) + np.maximum(0.0, force - self.high_force)
         reward = 1e-3 * current.power * dt - self.tension_penalty * 1e-3 * outside * dt
-        if current.crashed or current.failed:
-            reward -= self.crash_penalty
-        return reward
+        ended = np.logical_or(current.crashed, current.failed)
+        return reward - np.where(ended, self.crash_penalty, 0.0)
 
 
 class KiteEnv(gym.Env):
@@ -95,12 +121,8 @@ class KiteEnv(gym.Env):
         self.limits = self.sim.command_limits
 
     def inputs(self, action) -> Inputs:
-        """The command of an action: the surfaces at ±1 their full deflection, the winch at +1
-        its fastest reel-out, -1 its fastest reel-in."""
-        a = np.clip(np.asarray(action, float), -1.0, 1.0)
-        deflections = a[:3] * np.array(self.limits.deflection)
-        speed = a[3] * (self.limits.reel_out if a[3] >= 0 else self.limits.reel_in)
-        return Inputs(*deflections, winch_speed=float(speed))
+        """The command of an action (action_inputs)."""
+        return action_inputs(action, self.limits)
 
     def action(self, inputs: Inputs) -> np.ndarray:
         """The action of a command (a speed set point): `inputs`' inverse, clipped."""
@@ -117,11 +139,7 @@ class KiteEnv(gym.Env):
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
-        initial = self.scenario.initial
-        if self.azimuth_noise:
-            offset = self.np_random.uniform(-self.azimuth_noise, self.azimuth_noise)
-            initial = dataclasses.replace(initial, azimuth_deg=initial.azimuth_deg + offset)
-        self.sim.reset(initial)
+        self.sim.reset(drawn_start(self.scenario.initial, self.np_random, self.azimuth_noise))
         return observe(self.state), self._info()
 
     def step(self, action):

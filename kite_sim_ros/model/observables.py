@@ -72,9 +72,15 @@ def body_rates(kite_positions, kite_velocities, attitude) -> np.ndarray:
     return attitude.T @ np.linalg.solve(normal, right)
 
 
+@njit(cache=True)
 def air_relative_angles(apparent_wind, attitude):
     """Airspeed, α = atan2(w, u) and β = asin(v / V) of the air-relative velocity -v_a in FRD."""
-    u, v, w = attitude.T @ (-np.asarray(apparent_wind))
+    u = -(attitude[0, 0] * apparent_wind[0] + attitude[1, 0] * apparent_wind[1]
+          + attitude[2, 0] * apparent_wind[2])
+    v = -(attitude[0, 1] * apparent_wind[0] + attitude[1, 1] * apparent_wind[1]
+          + attitude[2, 1] * apparent_wind[2])
+    w = -(attitude[0, 2] * apparent_wind[0] + attitude[1, 2] * apparent_wind[1]
+          + attitude[2, 2] * apparent_wind[2])
     speed = math.sqrt(u * u + v * v + w * w)
     if speed == 0.0:
         return 0.0, 0.0, 0.0
@@ -120,13 +126,15 @@ def power_harvesting_factor(power, rho, wind_speed, wing_area):
     return power / flux if flux > 0.0 else 0.0
 
 
+@njit(cache=True)
 def wind_window_position(position):
     """Elevation and azimuth (> 0 towards +y_W, left looking downwind) of a point, and the
     distance from the ground station."""
-    x, y, z = position
-    return math.atan2(z, math.hypot(x, y)), math.atan2(y, x), float(np.linalg.norm(position))
+    x, y, z = position[0], position[1], position[2]
+    return math.atan2(z, math.hypot(x, y)), math.atan2(y, x), math.sqrt(x * x + y * y + z * z)
 
 
+@njit(cache=True)
 def sphere_axes(elevation: float, azimuth: float):
     """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a
     point of the wind-window sphere."""
@@ -135,12 +143,24 @@ def sphere_axes(elevation: float, azimuth: float):
             np.array([-sa, ca, 0.0]))
 
 
+@njit(cache=True)
 def course_angle(position, velocity):
     """Direction of flight on the wind-window sphere: 0 straight up towards the zenith, π/2
     towards increasing azimuth (left looking downwind)."""
     elevation, azimuth, _ = wind_window_position(position)
     _, e_up, e_az = sphere_axes(elevation, azimuth)
-    return math.atan2(velocity @ e_az, velocity @ e_up)
+    return math.atan2(velocity[0] * e_az[0] + velocity[1] * e_az[1] + velocity[2] * e_az[2],
+                      velocity[0] * e_up[0] + velocity[1] * e_up[1] + velocity[2] * e_up[2])
+
+
+@njit(cache=True)
+def bank_angle(position, attitude):
+    """Roll of the wings out of the sphere's tangent plane at `position`, > 0 right wing towards
+    the ground station: a positive bank tilts the lift to the right and turns the course up."""
+    distance = math.sqrt(position[0] ** 2 + position[1] ** 2 + position[2] ** 2)
+    along = (attitude[0, 1] * position[0] + attitude[1, 1] * position[1]
+             + attitude[2, 1] * position[2]) / distance
+    return math.asin(max(-1.0, min(1.0, -along)))
 
 
 def body_frame_positions(kite_positions, attitude) -> np.ndarray:

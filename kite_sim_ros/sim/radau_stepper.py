@@ -43,7 +43,11 @@ class RadauStepper(Stepper):
 
     def _attempt(self, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
         """One compiled call to reach t_end: (ok, why not)."""
-        status = radau.advance(self.problem, self.memory, t_end)
+        return self.attempted(radau.advance(self.problem, self.memory, t_end), t_end, stats)
+
+    def attempted(self, status: int, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
+        """The outcome of a call that returned `status` (a STATUS_* code), counted into stats;
+        on success the stepper stands at t_end."""
         self._add_counters(stats)
         ok = status == radau.STATUS_OK and bool(np.all(np.isfinite(self.memory.y)))
         if ok:

@@ -93,7 +93,8 @@ class Simulator:
         self.crashed, self.crash_particle = False, ""
         self.failed, self.failed_steps = False, 0       # the solver's, in a row
         self._kite_on_ground = False
-        self.observation = self._observe(self._y0, StepStatistics(), 0)
+        self._kite_velocities = None      # of the last state, for a touchdown's sink speed
+        self._conclude(self._y0, StepStatistics(), 0)
         return self.observation
 
     def warm_up(self, dt: float) -> float:
@@ -135,7 +136,7 @@ class Simulator:
         omega = self.observation.attitude @ self.observation.body_rates
         y = loaded_structure(self.model, self.stepper.y, self._inputs, omega)
         self.stepper.reset(self.time, y)
-        self.observation = self._observe(y, StepStatistics(), 0)
+        self._conclude(y, StepStatistics(), 0)
         return self.observation
 
     def set_environment(self, environment: Environment) -> None:
@@ -188,7 +189,7 @@ class Simulator:
             self.force_pi.reset()
             wanted = inputs.winch_speed
         else:
-            force = self.observation.tether_force_ground
+            force = self._ground_force
             wanted = self.force_pi.calc_output(force, inputs.winch_force, dt)
             self.force_pi.update(force, inputs.winch_force, dt)
         return rate_limited_set_speed(wanted, self._v_set, dt, self.winch)
@@ -218,38 +219,74 @@ class Simulator:
         retries cannot mend is reported in observation.solver and the state stays at the last
         good one; `solver.max_failed_steps` of them in a row fail the flight (`failed`). After a
         crash or a failed flight the state is frozen until reset()."""
+        clamped = self.begin_step(dt, inputs)
+        if clamped is None:
+            return self.observation
+        self.end_step(self.stepper.advance(self.time + dt), clamped)
+        return self.observation
+
+    # -- a step in two halves, around the solver (Simulator.step; the batch, sim/batch.py) ------
+    def begin_step(self, dt: float, inputs: Inputs) -> int | None:
+        """Check dt and the command and apply it (actuators, winch set point) to the solver's
+        inputs: the number of values clamped, or None when the kite is frozen."""
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a positive number of seconds (got {dt!r})")
         inputs.validate()
         if self.frozen:
-            return self.observation
-        clamped = self._apply(inputs, dt)
-        stats = self.stepper.advance(self.time + dt)
+            return None
+        return self._apply(inputs, dt)
+
+    def end_step(self, stats: StepStatistics, clamped: int, ground_force: float | None = None,
+                 observe: bool = True) -> None:
+        """The solver's step taken (stats: the stepper's): the clock, the failure count, ground
+        events and the observation of the new state, built now (observe) or when first asked
+        for. `ground_force`: the tension at the winch of the new state where the caller has it
+        (the batch's compiled observation), for the next step's force mode."""
         if stats.failed:
             self.failed_steps += 1
             self.failed = self.failed_steps >= self.solver_settings.max_failed_steps
         else:
             self.time, self.failed_steps = self.stepper.t, 0
-        self.observation = self._observe(self.stepper.y, stats, clamped)
-        return self.observation
+        self._conclude(self.stepper.y, stats, clamped, ground_force, observe)
 
-    def _ground_events(self, pos: np.ndarray, ko: int) -> bool:
+    def _conclude(self, y: np.ndarray, stats: StepStatistics, clamped: int,
+                  ground_force: float | None = None, observe: bool = True) -> None:
+        """Ground events of the state y, and its observation (now, or on first access)."""
+        touchdown = self._ground_events(y)
+        self._pending = (y, stats, clamped, touchdown)
+        self._observation = None
+        if observe or ground_force is None:
+            ground_force = self.observation.tether_force_ground
+        self._ground_force = ground_force
+
+    @property
+    def observation(self) -> Observation:
+        """The observation of the present state (built on first access after a batch step)."""
+        if self._observation is None:
+            self._observation = self._observe(*self._pending)
+        return self._observation
+
+    def _ground_events(self, y: np.ndarray) -> bool:
         """Whether the kite touches down now (an event); a touchdown that came down faster than
         ground.crash_sink_speed (the particle's sink speed at the last step, before the contact
         braked it) crashes the kite. Tether particles only lie on the ground."""
-        below = pos[ko:, 2] < 0.0
-        touchdown = bool(below.any()) and not self._kite_on_ground
-        self._kite_on_ground = bool(below.any())
+        n_p, ko = self.n_particles, self.n_particles - N_KITE
+        heights = y[3 * ko + 2:3 * n_p:3]
+        low = int(heights.argmin())
+        below = bool(heights[low] < 0.0)
+        touchdown = below and not self._kite_on_ground
+        self._kite_on_ground = below
         if touchdown and not self.crashed:
-            low = int(np.argmin(pos[ko:, 2]))
-            before = getattr(self, "observation", None)
-            sink = -before.kite_velocities[low, 2] if before is not None else 0.0
+            before = self._kite_velocities
+            sink = -before[low, 2] if before is not None else 0.0
             if sink > self.ground.crash_sink_speed:
                 self.crashed, self.crash_particle = True, PARTICLE_NAMES[low]
+        self._kite_velocities = y[3 * (n_p + ko):6 * n_p].reshape(N_KITE, 3).copy()
         return touchdown
 
     # -- observation --------------------------------------------------------------------------
-    def _observe(self, y: np.ndarray, stats: StepStatistics, clamped: int) -> Observation:
+    def _observe(self, y: np.ndarray, stats: StepStatistics, clamped: int,
+                 touchdown: bool) -> Observation:
         n_p, ko = self.n_particles, self.n_particles - N_KITE
         pos = y[:3 * n_p].reshape(n_p, 3).copy()
         vel = y[3 * n_p:6 * n_p].reshape(n_p, 3).copy()
@@ -276,7 +313,6 @@ class Simulator:
         elevation, azimuth, distance = obs.wind_window_position(kite_p[0])
         masses = self.particles.masses
         total, inertia, cg_b = particle_mass_properties(masses, obs.body_frame_positions(kite_p, attitude))
-        touchdown = self._ground_events(pos, ko)
         tether = (np.vstack([np.zeros((1, 3)), pos[:ko], kite_p[:1]]) if self.tether is not None
                   else kite_p[:1])
         return Observation(

@@ -109,11 +109,16 @@ class Stepper(ABC):
         """Integrate to t_end with the recovery described above."""
         stats = StepStatistics()
         start = time.perf_counter()
+        ok, message = self._attempt(t_end, stats)
+        return self.recover(t_end, stats, ok, message, start)
+
+    def recover(self, t_end: float, stats: StepStatistics, ok: bool, message: str,
+                start: float) -> StepStatistics:
+        """After a first attempt at t_end (ok, or why not): the retries of advance, and the
+        step's wall time since `start` (perf_counter). The batch stepper (sim/batch.py) makes
+        every kite's first attempt in one compiled call and comes here with each."""
         inith = self.settings.inith
-        while True:
-            ok, message = self._attempt(t_end, stats)
-            if ok:
-                break
+        while not ok:
             if stats.retries >= self.settings.max_retries:
                 stats.failed, stats.message = True, message
                 log.warning("solver failed at t=%.3f after %d retries: %s", self.t, stats.retries,
@@ -123,6 +128,7 @@ class Stepper(ABC):
             stats.retries += 1
             inith /= 10.0
             self._start(self.t, self.y, inith)
+            ok, message = self._attempt(t_end, stats)
         stats.wall_time = time.perf_counter() - start
         return stats
 
