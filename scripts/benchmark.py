@@ -208,7 +208,8 @@ def bench_loop(repeat: int, seconds: float = 60.0) -> None:
     """kite_run's flight (sim/runner.run_scenario) against its solver calls alone."""
     from kite_sim_ros.sim.runner import run_scenario
     from kite_sim_ros.sim.scenario import load_scenario
-    flights = (("case1_rigidity", ["odom", "winch/state", "power"]), ("pumping_cycles", "none"))
+    flights = (("case1_rigidity", ("odom", "winch/state", "power")), ("pumping_cycles", "none"))
+    Simulator("ap2").step(0.02)                 # compile or load outside the timing
     print(f"The loop: kite_run's flight, {seconds:g} s simulated, radau_iia; RTF = simulated / wall "
           f"time of the flight (the compile or cache load before it excluded)")
     print(f"{'scenario':<16}{'recording':<28}{'RTF':>7}{'ms/sim s':>10}{'solver RTF':>12}"
@@ -216,6 +217,7 @@ def bench_loop(repeat: int, seconds: float = 60.0) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name, record in flights:
             scenario = dataclasses.replace(load_scenario(name), record=record)
+            # the solver's share: each step's solver wall time, read off Simulator.step
             solver_time = []
             real = Simulator.step
 
@@ -230,7 +232,7 @@ def bench_loop(repeat: int, seconds: float = 60.0) -> None:
             finally:
                 Simulator.step = real
             flown, wall = summary["sim_time"], summary["wall_time"]
-            solver = sum(solver_time)
+            solver = sum(solver_time[1:])           # the first: run_scenario's warm-up step
             label = ", ".join(record) if record != "none" else "none"
             print(f"{name:<16}{label:<28}{flown / wall:>7.0f}{1000 * wall / flown:>10.1f}"
                   f"{flown / solver:>12.0f}{solver / wall:>14.0%}")

@@ -161,42 +161,55 @@ def _transform(header, child, translation, rotation) -> dict:
             "transform": {"translation": _vector(translation), "rotation": rotation}}
 
 
-def observation_messages(obs, *, prefix: str = "", t: float | None = None) -> dict:
+def observation_messages(obs, *, prefix: str = "", t: float | None = None,
+                         topics=None) -> dict:
     """{topic: message as plain data} for one Observation (relative topic names but the global
-    /tf); stamped with t (default: the observation's time), frames prefixed with `prefix`."""
+    /tf); stamped with t (default: the observation's time), frames prefixed with `prefix`;
+    `topics` (a set of names, None: all): only those are built (a bag of three topics need not
+    pay for the tether's orientations and the markers)."""
     header = {"stamp": stamp(obs.time if t is None else t), "frame_id": WORLD_FRAME}
     flu = np.array([1.0, -1.0, -1.0])
-    body_velocity = obs.attitude.T @ obs.velocity * flu
     body = flu_quaternion(obs.quaternion)
-    telemetry = telemetry_values(obs)
-    messages = {
-        "odom": {
-            "header": header, "child_frame_id": prefix + BODY_FRAME,
-            "pose": {"pose": {"position": _vector(obs.position), "orientation": body},
-                     "covariance": [0.0] * 36},
-            "twist": {"twist": {"linear": _vector(body_velocity),
-                                "angular": _vector(obs.body_rates * flu)},
-                      "covariance": [0.0] * 36}},
-        TF_TOPIC: {"transforms": [_transform(header, prefix + BODY_FRAME, obs.position, body)]},
-        "tether/particles": _pose_array(header, obs.tether_positions,
-                                        tether_orientations(obs.tether_positions)),
+
+    def odom():
+        body_velocity = obs.attitude.T @ obs.velocity * flu
+        return {"header": header, "child_frame_id": prefix + BODY_FRAME,
+                "pose": {"pose": {"position": _vector(obs.position), "orientation": body},
+                         "covariance": [0.0] * 36},
+                "twist": {"twist": {"linear": _vector(body_velocity),
+                                    "angular": _vector(obs.body_rates * flu)},
+                          "covariance": [0.0] * 36}}
+
+    builders = {
+        "odom": odom,
+        TF_TOPIC: lambda: {"transforms": [_transform(header, prefix + BODY_FRAME, obs.position,
+                                                     body)]},
+        "tether/particles": lambda: _pose_array(header, obs.tether_positions,
+                                                tether_orientations(obs.tether_positions)),
         # the kite's particles are one rigid body: each has its attitude
-        "kite/particles": _pose_array(header, obs.kite_positions, [body] * len(obs.kite_positions)),
-        "surfaces/state": {"header": header, "name": list(SURFACES),
-                           "position": [float(d) for d in obs.deflections],
-                           "velocity": [], "effort": []},
-        "winch/state": {"header": header, "name": ["winch"],
-                        "position": [float(obs.tether_length)],
-                        "velocity": [float(obs.reel_out_speed)],
-                        "effort": [float(obs.tether_force_ground)]},
-        "power": {"data": float(obs.power)},
-        "wind": {"header": header, "vector": _vector(obs.wind)},
-        "markers": {"markers": kite_markers(header, obs)},
-        "telemetry": {"header": header, "name": list(telemetry),
-                      "position": list(telemetry.values()), "velocity": [], "effort": []},
+        "kite/particles": lambda: _pose_array(header, obs.kite_positions,
+                                              [body] * len(obs.kite_positions)),
+        "surfaces/state": lambda: {"header": header, "name": list(SURFACES),
+                                   "position": [float(d) for d in obs.deflections],
+                                   "velocity": [], "effort": []},
+        "winch/state": lambda: {"header": header, "name": ["winch"],
+                                "position": [float(obs.tether_length)],
+                                "velocity": [float(obs.reel_out_speed)],
+                                "effort": [float(obs.tether_force_ground)]},
+        "power": lambda: {"data": float(obs.power)},
+        "wind": lambda: {"header": header, "vector": _vector(obs.wind)},
+        "markers": lambda: {"markers": kite_markers(header, obs)},
     }
-    for name, value in telemetry.items():
-        messages[f"telemetry/{name}"] = {"data": value}
+    messages = {topic: build() for topic, build in builders.items()
+                if topics is None or topic in topics}
+    if topics is None or any(topic.startswith("telemetry") for topic in topics):
+        telemetry = telemetry_values(obs)
+        single = {"telemetry": {"header": header, "name": list(telemetry),
+                                "position": list(telemetry.values()), "velocity": [],
+                                "effort": []}}
+        single.update((f"telemetry/{name}", {"data": value}) for name, value in telemetry.items())
+        messages.update((topic, message) for topic, message in single.items()
+                        if topics is None or topic in topics)
     return messages
 
 

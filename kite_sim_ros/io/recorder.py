@@ -301,7 +301,8 @@ class BagRecorder:
             self._static_written = True
             for topic, message in static_messages(prefix=self.prefix, t=t).items():
                 self._write(topic, STATIC_TOPIC_TYPES[topic], message, stamp)
-        for topic, message in observation_messages(obs, prefix=self.prefix, t=t).items():
+        for topic, message in observation_messages(obs, prefix=self.prefix, t=t,
+                                                   topics=self.topics).items():
             self._write(topic, TOPIC_TYPES[topic], message, stamp)
 
     def flush(self) -> None:

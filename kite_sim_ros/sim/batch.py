@@ -74,6 +74,13 @@ def observe_kite(problem, memory, row):
     row[POWER] = row[FORCE_GROUND] * row[REEL_OUT]
 
 
+@njit(cache=True)
+def observe_listed(problems, memories, k, row):
+    """observe_kite of kite k of the typed lists (from Python: an item taken out of a typed list
+    there would be converted to Python objects, a millisecond)."""
+    observe_kite(problems[k], memories[k], row)
+
+
 @njit(cache=True, nogil=True)
 def step_kites(problems, memories, active, t_end, status, rows, first, stop):
     """radau_iia.advance of every active kite k of first..stop-1 to t_end[k], its STATE row
@@ -91,6 +98,8 @@ class BatchSimulator:
     the kites (default: one per core, at most one per kite)."""
 
     def __init__(self, simulators: Sequence[Simulator], *, threads: int | None = None):
+        # (the first batch of a process compiles numba's typed lists, about 3 s: they are not
+        # cached on disk)
         self.simulators = list(simulators)
         if not self.simulators:
             raise ValueError("a batch needs at least one Simulator")
@@ -137,7 +146,7 @@ class BatchSimulator:
 
     def _observe(self, k: int) -> None:
         self._refresh(k)
-        observe_kite(self._problems[k], self._memories[k], self.state[k])
+        observe_listed(self._problems, self._memories, k, self.state[k])
 
     def _refresh(self, k: int) -> None:
         """The typed lists' entries of kite k, after its stepper restarted (a new memory) or its
