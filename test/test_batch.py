@@ -9,8 +9,8 @@ import pytest
 
 from kite_sim_ros.control.commands import Inputs
 from kite_sim_ros.control.kite_state import KiteState
-from kite_sim_ros.model.atmosphere import Environment
-from kite_sim_ros.sim.batch import STATE, BatchSimulator
+from kite_sim_ros.model.atmosphere import Environment, air_density
+from kite_sim_ros.sim.batch import STATE, VALUES, BatchSimulator
 from kite_sim_ros.sim.initial_state import InitialState
 from kite_sim_ros.sim.simulator import Simulator
 from kite_sim_ros.sim.solvers import SolverSettings
@@ -63,8 +63,11 @@ def test_a_batch_flies_each_kite_as_it_flies_alone_to_the_bit():
                 expected = [*o.position, *o.velocity, *o.quaternion, *o.euler, *o.body_rates,
                             o.airspeed, o.angle_of_attack, o.sideslip, o.elevation, o.azimuth,
                             o.course, s.bank, o.tether_force_ground, o.tether_force_kite,
-                            o.tether_length, o.reel_out_speed, o.power]
-                assert len(expected) == len(STATE)
+                            o.tether_length, o.reel_out_speed, o.power, o.distance, *o.wind,
+                            *o.aero_force, o.lift, o.drag,
+                            air_density(o.height, batch.simulators[k].model.rho_0),
+                            o.particles_on_ground]
+                assert len(expected) == len(VALUES) and VALUES[:len(STATE)] == STATE
                 np.testing.assert_array_equal(state[k], expected)
     assert retried > 0 and failed > 0     # kite 2's recovery was exercised, and matched
     assert batch.frozen.tolist() == [sim.frozen for sim in alone] == [False, False, True, False]

@@ -250,6 +250,10 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
                 listener_parameters=[Parameter("use_sim_time", Parameter.Type.BOOL, True)])
     try:
         h.wait_for_odom()
+        # measured past the start (the first steps may still load or compile numba's code)
+        deadline = time.monotonic() + 120.0
+        while _seconds(h.odom[-1][1].header.stamp) < 1.0 and time.monotonic() < deadline:
+            h.spin(0.1)
         clock, ticks = [], []
         h.node.create_subscription(Clock, "/clock", lambda m: clock.append(_seconds(m.clock)),
                                    QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
@@ -258,7 +262,11 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
         h.spin(6.0)
         wall = time.monotonic() - wall
         simulated = clock[-1] - clock[0]
-        assert simulated > 2.0 * wall          # faster than real time: the timer cannot be wall-driven
+        # faster than real time by enough that a wall-driven timer (at most wall / 0.1 + 1
+        # ticks) would fail the tick count asserted next (at least 0.8 simulated / 0.1): that
+        # needs simulated > 1.25 wall and a tick; radau5ode measured 1.6-2.0x real time here
+        # (the 2x this asserted before failed on a slow day)
+        assert simulated > 1.3 * wall
         in_window = [t for t in ticks if clock[0] <= t <= clock[-1]]
         # the timer fires on the first clock message past each 0.1 s of sim time. rclpy's time
         # source takes /clock best effort with a depth of 1, so a busy listener misses clock

@@ -87,13 +87,18 @@ def air_relative_angles(apparent_wind, attitude):
     return speed, math.atan2(w, u), math.asin(max(-1.0, min(1.0, v / speed)))
 
 
+@njit(cache=True)
 def lift_and_drag(force, apparent_wind):
     """The aerodynamic force split into drag along v_a and lift across it (magnitudes)."""
-    speed = np.linalg.norm(apparent_wind)
+    speed = math.sqrt(apparent_wind[0] ** 2 + apparent_wind[1] ** 2 + apparent_wind[2] ** 2)
     if speed == 0.0:
         return 0.0, 0.0
-    along = force @ apparent_wind / speed
-    return float(np.linalg.norm(force - along * apparent_wind / speed)), float(along)
+    along = (force[0] * apparent_wind[0] + force[1] * apparent_wind[1]
+             + force[2] * apparent_wind[2]) / speed
+    across = 0.0
+    for c in range(3):
+        across += (force[c] - along * apparent_wind[c] / speed) ** 2
+    return math.sqrt(across), along
 
 
 def equivalent_tether_drag_coefficient(tether_cd, tether_length, tether_diameter, wing_area,

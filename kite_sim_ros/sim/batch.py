@@ -1,8 +1,9 @@
 """Many kites stepped at once: `BatchSimulator` over N Simulators (any kite definitions, winds,
 initial states and commands; the radau_iia solver). Each control step the kites' solver calls
 run in compiled code without the GIL, a contiguous share of the kites per thread, and the same
-call fills each kite's row of `state` (the STATE columns) from its new solver state; a full
-`Observation` is built only when asked for (`observations()`, or `observe=True`).
+call fills each kite's row of `state` (sim/observation.py's VALUES, STATE first) from its new
+solver state; a full `Observation` is built only when asked for (`observations()`, or
+`observe=True`).
 
 Every kite is the Simulator it was built as: its command goes through Simulator.begin_step
 (bounds, actuators, winch set point) and its step ends in Simulator.end_step (clock, failure
@@ -21,57 +22,23 @@ import numpy as np
 from numba import njit, typed
 
 from ..control.commands import Inputs
-from ..model import observables as obs
-from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, N_KITE, particle_forces,
-                              wind_velocity)
 from . import radau_iia as radau
-from .observation import Observation
 from .initial_state import InitialState
+from .observation import COLUMN, FORCE_GROUND, STATE, VALUES, Observation, kite_values
 from .second_order import fill_model_state
 from .simulator import Simulator
 from .solvers import StepStatistics
 
-# The columns of BatchSimulator.state, world = wind frame (x downwind, z up), body FRD, SI units
-# and radians: what a flight controller or a learner reads of each kite (control/kite_state.py).
-STATE = ("x", "y", "z", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "roll", "pitch", "yaw",
-         "p", "q", "r", "airspeed", "angle_of_attack", "sideslip", "elevation", "azimuth",
-         "course", "bank", "tether_force_ground", "tether_force_kite", "tether_length",
-         "reel_out_speed", "power")
-COLUMN = {name: k for k, name in enumerate(STATE)}
-(X, VX, QW, ROLL, P, AIRSPEED, ELEVATION, FORCE_GROUND, FORCE_KITE, LENGTH, REEL_OUT,
- POWER) = (COLUMN[c] for c in ("x", "vx", "qw", "roll", "p", "airspeed", "elevation",
-                               "tether_force_ground", "tether_force_kite", "tether_length",
-                               "reel_out_speed", "power"))
+__all__ = ["STATE", "VALUES", "BatchSimulator", "KitesView"]
 
 
 @njit(cache=True)
 def observe_kite(problem, memory, row):
-    """The STATE columns of a kite from its solver state (memory.y) into row: the same
-    quantities, from the same compiled functions, as the Simulator's Observation."""
+    """The VALUES of a kite from its solver state (memory.y) into row: the Observation's own
+    (kite_values)."""
     y, n2 = problem.y, memory.y.shape[0] // 2
     fill_model_state(memory.y[:n2], memory.y[n2:], y)
-    m, w = problem.m, problem.w
-    n_p = w.masses.shape[0]
-    ko = n_p - N_KITE
-    particle_forces(y, problem.inputs, m, w)
-    kite_p = y[3 * ko:3 * n_p].reshape((N_KITE, 3))
-    kite_v = y[3 * (n_p + ko):6 * n_p].reshape((N_KITE, 3))
-    attitude = obs.orthonormal_body_frame(kite_p)
-    row[X:X + 3] = kite_p[0]
-    row[VX:VX + 3] = kite_v[0]
-    row[QW:QW + 4] = obs.quaternion_wxyz(attitude)
-    row[ROLL:ROLL + 3] = obs.tait_bryan_angles(attitude)
-    row[P:P + 3] = obs.body_rates(kite_p, kite_v, attitude)
-    apparent = wind_velocity(kite_p[0, 2], m) * m.wind_direction - kite_v[0]
-    row[AIRSPEED], row[AIRSPEED + 1], row[AIRSPEED + 2] = obs.air_relative_angles(apparent,
-                                                                                 attitude)
-    row[ELEVATION], row[ELEVATION + 1], _ = obs.wind_window_position(kite_p[0])
-    row[ELEVATION + 2] = obs.course_angle(kite_p[0], kite_v[0])
-    row[ELEVATION + 3] = obs.bank_angle(kite_p[0], attitude)
-    row[FORCE_GROUND] = w.diag[DIAG_GROUND_FORCE]
-    row[FORCE_KITE] = w.diag[DIAG_KITE_TETHER_FORCE]
-    row[LENGTH], row[REEL_OUT] = y[6 * n_p], y[6 * n_p + 1]
-    row[POWER] = row[FORCE_GROUND] * row[REEL_OUT]
+    kite_values(y, problem.inputs, problem.m, problem.w, row)
 
 
 @njit(cache=True)
@@ -83,7 +50,7 @@ def observe_listed(problems, memories, k, row):
 
 @njit(cache=True, nogil=True)
 def step_kites(problems, memories, active, t_end, status, rows, first, stop):
-    """radau_iia.advance of every active kite k of first..stop-1 to t_end[k], its STATE row
+    """radau_iia.advance of every active kite k of first..stop-1 to t_end[k], its VALUES row
     where it succeeded; problems and memories are typed lists of one problem type. Without the
     GIL, so that threads step their shares of a batch at once."""
     for k in range(first, stop):
@@ -115,7 +82,7 @@ class BatchSimulator:
         self._status = np.zeros(n, np.int64)
         self._active = np.zeros(n, np.bool_)
         self._t_end = np.zeros(n)
-        self.state = np.zeros((n, len(STATE)))       # the kites' STATE rows after each step
+        self.state = np.zeros((n, len(VALUES)))      # the kites' VALUES rows after each step
         self._problems, self._memories = typed.List(), typed.List()
         self._held: list = []                      # the Python objects the typed lists hold
         for k, sim in enumerate(self.simulators):
@@ -161,7 +128,7 @@ class BatchSimulator:
              only: Sequence[bool] | None = None, observe: bool = False) -> np.ndarray:
         """Every kite by dt, kite k with inputs[k] (None: Inputs() for all); with `only` (N
         bools) just those kites, the others left as they are; a crashed or failed kite stays
-        frozen, as alone. Returns `state` (N, len(STATE)); with `observe` each Simulator's
+        frozen, as alone. Returns `state` (N, len(VALUES)); with `observe` each Simulator's
         Observation is built at once, else on first access."""
         sims = self.simulators
         if inputs is None:
@@ -213,7 +180,7 @@ class BatchSimulator:
 
 
 class KitesView:
-    """The STATE columns of N kites as attributes ((N,) arrays), with their `time`, `crashed`
+    """The VALUES columns of N kites as attributes ((N,) arrays), with their `time`, `crashed`
     and `failed`: what a reward of many kites reads (gym/vector_env.py), by the names of the
     Observation's fields."""
 

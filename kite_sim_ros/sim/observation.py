@@ -4,8 +4,70 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
+from ..model import observables as obs
+from ..model.atmosphere import air_density
+from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, DIAG_ON_GROUND, N_KITE,
+                              kite_air_force_total, particle_forces, wind_velocity)
 from .solvers import StepStatistics
+
+# The Observation's scalars and short vectors, computed in one compiled call from the state
+# (kite_values): world = wind frame (x downwind, z up), body FRD, SI units and radians. The
+# first STATE columns are what a flight controller or a learner reads of each kite
+# (control/kite_state.py); BatchSimulator.state holds all VALUES of each kite.
+STATE = ("x", "y", "z", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "roll", "pitch", "yaw",
+         "p", "q", "r", "airspeed", "angle_of_attack", "sideslip", "elevation", "azimuth",
+         "course", "bank", "tether_force_ground", "tether_force_kite", "tether_length",
+         "reel_out_speed", "power")
+VALUES = STATE + ("distance", "wind_x", "wind_y", "wind_z", "aero_x", "aero_y", "aero_z",
+                  "lift", "drag", "air_density", "particles_on_ground")
+N_VALUES = len(VALUES)
+COLUMN = {name: k for k, name in enumerate(VALUES)}
+(X, VX, QW, ROLL, P, AIRSPEED, ELEVATION, FORCE_GROUND, FORCE_KITE, LENGTH, REEL_OUT, POWER,
+ DISTANCE, WIND, AERO, LIFT, DRAG, RHO, ON_GROUND) = (COLUMN[c] for c in (
+    "x", "vx", "qw", "roll", "p", "airspeed", "elevation", "tether_force_ground",
+    "tether_force_kite", "tether_length", "reel_out_speed", "power", "distance", "wind_x",
+    "aero_x", "lift", "drag", "air_density", "particles_on_ground"))
+
+
+@njit(cache=True)
+def kite_values(y, inputs, m, w, row):
+    """The VALUES of the state y (the model's layout) into row, the workspace w left with the
+    step's forces, surfaces and diagnostics (particle_forces); returns the attitude
+    (world-from-body)."""
+    if row.shape[0] != N_VALUES:         # compiled code does not check its indices
+        raise ValueError("kite_values: the row must have len(VALUES) entries")
+    n_p = w.masses.shape[0]
+    ko = n_p - N_KITE
+    kite_air_force_total(y, inputs, m, w, row[AERO:AERO + 3])
+    particle_forces(y, inputs, m, w)
+    kite_p = y[3 * ko:3 * n_p].reshape((N_KITE, 3))
+    kite_v = y[3 * (n_p + ko):6 * n_p].reshape((N_KITE, 3))
+    attitude = obs.orthonormal_body_frame(kite_p)
+    row[X:X + 3] = kite_p[0]
+    row[VX:VX + 3] = kite_v[0]
+    row[QW:QW + 4] = obs.quaternion_wxyz(attitude)
+    row[ROLL:ROLL + 3] = obs.tait_bryan_angles(attitude)
+    row[P:P + 3] = obs.body_rates(kite_p, kite_v, attitude)
+    speed = wind_velocity(kite_p[0, 2], m)
+    apparent = np.empty(3)
+    for c in range(3):
+        row[WIND + c] = speed * m.wind_direction[c]
+        apparent[c] = row[WIND + c] - kite_v[0, c]
+    row[AIRSPEED], row[AIRSPEED + 1], row[AIRSPEED + 2] = obs.air_relative_angles(apparent,
+                                                                                 attitude)
+    row[ELEVATION], row[ELEVATION + 1], row[DISTANCE] = obs.wind_window_position(kite_p[0])
+    row[ELEVATION + 2] = obs.course_angle(kite_p[0], kite_v[0])
+    row[ELEVATION + 3] = obs.bank_angle(kite_p[0], attitude)
+    row[FORCE_GROUND] = w.diag[DIAG_GROUND_FORCE]
+    row[FORCE_KITE] = w.diag[DIAG_KITE_TETHER_FORCE]
+    row[LENGTH], row[REEL_OUT] = y[6 * n_p], y[6 * n_p + 1]
+    row[POWER] = row[FORCE_GROUND] * row[REEL_OUT]
+    row[LIFT], row[DRAG] = obs.lift_and_drag(row[AERO:AERO + 3], apparent)
+    row[RHO] = air_density(kite_p[0, 2], m.rho_0)
+    row[ON_GROUND] = w.diag[DIAG_ON_GROUND]
+    return attitude
 
 
 @dataclass

@@ -14,12 +14,10 @@ from ..io.kite_files import load_kite
 from ..io.schema import ConfigError
 from ..model import observables as obs
 from ..model.actuator import actuator_step
-from ..model.atmosphere import Z_FLOOR, Environment, air_density, wind_factor
-from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, DIAG_ON_GROUND,
-                              IN_AILERON, IN_BRAKE, IN_FORCE,
-                              IN_RUDDER, IN_V_SET, N_INPUTS, N_KITE, SURF_ALPHA, SURF_CD, SURF_CL,
-                              SURF_CM, SURF_SPEED, kite_air_force_total, make_workspace,
-                              moving_particles, particle_forces, wind_velocity)
+from ..model.atmosphere import Z_FLOOR, Environment, wind_factor
+from ..model.dynamics import (IN_AILERON, IN_BRAKE, IN_FORCE, IN_RUDDER, IN_V_SET, N_INPUTS,
+                              N_KITE, SURF_ALPHA, SURF_CD, SURF_CL, SURF_CM, SURF_SPEED,
+                              make_workspace, moving_particles, wind_velocity)
 from ..model.geometry import planform_area
 from ..model.ground import GroundContact
 from ..model.kite import KiteDefinition
@@ -28,13 +26,17 @@ from ..model.tether import TetherParameters
 from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
 from .initial_state import InitialState, initial_state, loaded_structure
 from .model_setup import LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays
-from .observation import Observation, SurfaceState
+from .observation import (AERO, AIRSPEED, DISTANCE, DRAG, ELEVATION, FORCE_GROUND, FORCE_KITE,
+                          LENGTH, LIFT, ON_GROUND, POWER, QW, REEL_OUT, RHO, ROLL, VALUES, WIND,
+                          P, X, Observation, SurfaceState, kite_values)
 from .particle_cache import load_particle_model
 from .second_order import kite_problem
 from .solvers import SolverSettings, StepStatistics, make_stepper
 from .trim import glide_trim
 
 PARTICLE_NAMES = ("m0", "m1", "m2", "m3", "m4", "m5")
+# a surface's diagnostics (model/dynamics.py) in SurfaceState's order
+SURFACE_COLUMNS = [SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED]
 
 
 class Simulator:
@@ -62,6 +64,7 @@ class Simulator:
         self.n_segments = self.model.n_segments
         self.n_particles = moving_particles(self.n_segments)
         self._report = make_workspace(self.n_segments)
+        self._values = np.zeros(len(VALUES))          # the observation's compiled values
         self._inputs = np.zeros(N_INPUTS)
         # the model as every solver takes it: constants, this step's inputs, workspaces
         self.problem = kite_problem(self.model, self._inputs, self.n_particles)
@@ -291,26 +294,19 @@ class Simulator:
         pos = y[:3 * n_p].reshape(n_p, 3).copy()
         vel = y[3 * n_p:6 * n_p].reshape(n_p, 3).copy()
         kite_p, kite_v = pos[ko:], vel[ko:]
-        w = self._report
-        aero = np.zeros(3)
-        kite_air_force_total(y, self._inputs, self.model, w, aero)
-        particle_forces(y, self._inputs, self.model, w)
-        attitude = obs.orthonormal_body_frame(kite_p)
-        wind = wind_velocity(kite_p[0, 2], self.model) * self.model.wind_direction
-        v_a = wind - kite_v[0]
-        airspeed, alpha, beta = obs.air_relative_angles(v_a, attitude)
-        rho = air_density(kite_p[0, 2], self.model.rho_0)
-        lift, drag = obs.lift_and_drag(aero, v_a)
+        w, row = self._report, self._values
+        attitude = kite_values(y, self._inputs, self.model, w, row)
+        v = row.tolist()
+        airspeed, rho, lift, drag = v[AIRSPEED], v[RHO], v[LIFT], v[DRAG]
         q_s = 0.5 * rho * airspeed**2 * self.wing_area
         cl, cd = (lift / q_s, drag / q_s) if q_s > 0 else (0.0, 0.0)
-        tether_length, v_ro = float(y[-2]), float(y[-1])
+        tether_length, v_ro, f_ground = v[LENGTH], v[REEL_OUT], v[FORCE_GROUND]
         cd_t = 0.0
         if self.tether is not None:
             cd_t = obs.equivalent_tether_drag_coefficient(
                 self.tether.drag_coefficient, tether_length, self.tether.diameter, self.wing_area)
-        f_ground = float(w.diag[DIAG_GROUND_FORCE])
-        power = f_ground * v_ro
-        elevation, azimuth, distance = obs.wind_window_position(kite_p[0])
+        power, wind_x = v[POWER], v[WIND]
+        elevation, azimuth = v[ELEVATION], v[ELEVATION + 1]
         masses = self.particles.masses
         total, inertia, cg_b = particle_mass_properties(masses, obs.body_frame_positions(kite_p, attitude))
         tether = (np.vstack([np.zeros((1, 3)), pos[:ko], kite_p[:1]]) if self.tether is not None
@@ -320,28 +316,28 @@ class Simulator:
             tether_positions=tether, kite_positions=kite_p.copy(), kite_velocities=kite_v.copy(),
             position=kite_p[0].copy(),
             velocity=kite_v[0].copy(), cg_position=masses @ kite_p / masses.sum(),
-            attitude=attitude, quaternion=obs.quaternion_wxyz(attitude),
-            euler=obs.tait_bryan_angles(attitude), body_rates=obs.body_rates(kite_p, kite_v, attitude),
-            wind=wind, airspeed=airspeed, angle_of_attack=alpha, sideslip=beta, aero_force=aero,
+            attitude=attitude, quaternion=row[QW:QW + 4].copy(), euler=row[ROLL:ROLL + 3].copy(),
+            body_rates=row[P:P + 3].copy(), wind=row[WIND:WIND + 3].copy(), airspeed=airspeed,
+            angle_of_attack=v[AIRSPEED + 1], sideslip=v[AIRSPEED + 2],
+            aero_force=row[AERO:AERO + 3].copy(),
             lift=lift, drag=drag, lift_coefficient=cl, drag_coefficient=cd,
             lift_to_drag=lift / drag if drag > 0 else 0.0,
             lift_to_drag_with_tether=cl / (cd + cd_t) if cd + cd_t > 0 else 0.0,
-            surfaces=[SurfaceState(*(float(w.surfaces[s, k]) for k in
-                                     (SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED)))
-                      for s in range(4)],
+            surfaces=[SurfaceState(*values) for values in
+                      w.surfaces[:, SURFACE_COLUMNS].tolist()],
             deflections=self._inputs[IN_AILERON:IN_RUDDER + 1].copy(),
-            tether_force_ground=f_ground, tether_force_kite=float(w.diag[DIAG_KITE_TETHER_FORCE]),
+            tether_force_ground=f_ground, tether_force_kite=v[FORCE_KITE],
             tether_length=tether_length, reel_out_speed=v_ro, winch_set_speed=self._v_set,
             braking=bool(self._braking), power=power,
-            power_harvesting_factor=obs.power_harvesting_factor(power, rho, wind[0], self.wing_area),
-            quasi_steady_force=obs.quasi_steady_tether_force(rho, float(wind[0]), self.wing_area,
+            power_harvesting_factor=obs.power_harvesting_factor(power, rho, wind_x, self.wing_area),
+            quasi_steady_force=obs.quasi_steady_tether_force(rho, wind_x, self.wing_area,
                                                              cl, cd + cd_t, elevation, azimuth, v_ro),
-            elevation=elevation, azimuth=azimuth, distance=distance,
-            course=obs.course_angle(kite_p[0], kite_v[0]), height=float(kite_p[0, 2]),
+            elevation=elevation, azimuth=azimuth, distance=v[DISTANCE],
+            course=v[ELEVATION + 2], height=v[X + 2],
             mass_properties={"mass": float(total), **dict(zip(INERTIA_NAMES, map(float, inertia))),
                              "cg": cg_b},
             solver=stats, crashed=self.crashed, crash_particle=self.crash_particle,
             inputs_clamped=clamped, failed=self.failed,
-            particles_on_ground=int(w.diag[DIAG_ON_GROUND]), kite_on_ground=self._kite_on_ground,
+            particles_on_ground=int(v[ON_GROUND]), kite_on_ground=self._kite_on_ground,
             touchdown=touchdown)
 
