@@ -9,7 +9,7 @@ from numba import njit
 from ..model import observables as obs
 from ..model.atmosphere import air_density
 from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, DIAG_ON_GROUND, N_KITE,
-                              kite_air_force_total, particle_forces, wind_velocity)
+                              apparent_wind, kite_air_force_total, particle_forces, wind_vector)
 from .solvers import StepStatistics
 
 # The Observation's scalars and short vectors, computed in one compiled call from the state
@@ -50,11 +50,9 @@ def kite_values(y, inputs, m, w, row):
     row[QW:QW + 4] = obs.quaternion_wxyz(attitude)
     row[ROLL:ROLL + 3] = obs.tait_bryan_angles(attitude)
     row[P:P + 3] = obs.body_rates(kite_p, kite_v, attitude)
-    speed = wind_velocity(kite_p[0, 2], m)
+    wind_vector(kite_p[0, 2], m, row[WIND:WIND + 3])
     apparent = np.empty(3)
-    for c in range(3):
-        row[WIND + c] = speed * m.wind_direction[c]
-        apparent[c] = row[WIND + c] - kite_v[0, c]
+    apparent_wind(kite_p[0], kite_v[0], m, apparent)
     row[AIRSPEED], row[AIRSPEED + 1], row[AIRSPEED + 2] = obs.air_relative_angles(apparent,
                                                                                  attitude)
     row[ELEVATION], row[ELEVATION + 1], row[DISTANCE] = obs.wind_window_position(kite_p[0])
