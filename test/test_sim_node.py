@@ -246,8 +246,18 @@ def _seconds(stamp):
 def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock
-    h = Harness("time_mode:=fast", "solver.name:=radau5ode", domain=DOMAIN + 60,
+    from std_srvs.srv import SetBool
+    h = Harness("time_mode:=fast", "solver.name:=radau_iia", domain=DOMAIN + 60,
                 listener_parameters=[Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+
+    def set_paused(value):
+        pause = h.node.create_client(SetBool, "/kite_sim/pause")
+        assert pause.wait_for_service(timeout_sec=5.0)
+        future = pause.call_async(SetBool.Request(data=value))
+        deadline = time.monotonic() + 10.0
+        while not future.done() and time.monotonic() < deadline:
+            h.spin(0.05)
+        assert future.done() and future.result().success
     try:
         h.wait_for_odom()
         # measured past the start (the first steps may still load or compile numba's code)
@@ -258,26 +268,28 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
         h.node.create_subscription(Clock, "/clock", lambda m: clock.append(_seconds(m.clock)),
                                    QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         h.node.create_timer(0.1, lambda: ticks.append(h.node.get_clock().now().nanoseconds * 1e-9))
-        wall = time.monotonic()
-        h.spin(6.0)
-        wall = time.monotonic() - wall
+        h.spin(4.0)
         simulated = clock[-1] - clock[0]
-        # faster than real time by enough that a wall-driven timer (at most wall / 0.1 + 1
-        # ticks) would fail the tick count asserted next (at least 0.8 simulated / 0.1): that
-        # needs simulated > 1.25 wall and a tick; radau5ode measured 1.6-2.0x real time here
-        # (the 2x this asserted before failed on a slow day)
-        assert simulated > 1.3 * wall
+        # the clock steps by the node's 20 ms, and a sim-time timer ticks every 0.1 s of it.
+        # rclpy's time source takes /clock best effort with a depth of 1, so a busy listener
+        # misses clock steps: a tick comes a few steps late, or, when the clock jumps past a
+        # whole period, not at all (291 ticks against 309 once, 169 against 173 another time)
+        assert np.diff(clock) == pytest.approx(0.02, abs=1e-9)
         in_window = [t for t in ticks if clock[0] <= t <= clock[-1]]
-        # the timer fires on the first clock message past each 0.1 s of sim time. rclpy's time
-        # source takes /clock best effort with a depth of 1, so a busy listener misses clock
-        # steps (0.02 s each): a tick comes a few steps late, or, when the clock jumps past a
-        # whole period, not at all (291 ticks against 309 once, 169 against 173 another time;
-        # with the machine loaded, spacings of 0.06-0.24 s around a median of 0.1 s). A
-        # wall-driven timer would tick at most half as often (the sim runs at least twice real
-        # time), and its spacings would be 0.2 s of sim time or more
         expected = simulated / 0.1
         assert 0.8 * expected <= len(in_window) <= expected + 1
         assert np.median(np.diff(in_window)) == pytest.approx(0.1, abs=1e-6)
+        # what tells a timer on /clock from one on the wall at any speed of the machine (fast
+        # mode runs 1-3x real time here, where the counts above cannot tell them apart):
+        # paused, the clock stands still and the timer with it, where a wall timer ticks 10 Hz
+        set_paused(True)
+        h.spin(0.5)                       # what was in flight when the pause came
+        held, ticks_held = len(clock), len(ticks)
+        h.spin(2.0)
+        assert len(clock) == held and len(ticks) == ticks_held
+        set_paused(False)
+        h.spin(1.0)
+        assert len(ticks) > ticks_held and clock[-1] > clock[held - 1]
     finally:
         h.close()
 
