@@ -37,7 +37,7 @@ def episode(env, policy, seed: int) -> dict:
 def autopilot_policy(env):
     """The shipped autopilot (control/autopilot.py) answering the env's own state."""
     kite = env.unwrapped
-    pilot = Autopilot(kite.scenario.autopilot)
+    pilot = Autopilot(kite.scenario.autopilot, kite=kite.sim.kite)
 
     def policy(_observation):
         return kite.action(pilot.step(kite.state, kite.dt).inputs)

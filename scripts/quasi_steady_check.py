@@ -30,7 +30,7 @@ STRAIGHT_AZIMUTH_DEG = 15.0     # |azimuth| below this on a to_left / to_right s
 def straight_stretches(name: str):
     scenario = load_scenario(name)
     sim, _ = build(scenario)
-    autopilot = Autopilot(scenario.autopilot)
+    autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
     dt = 1.0 / scenario.rate_hz
     rows = []
     for _ in range(int(round(scenario.duration / dt))):

@@ -12,13 +12,14 @@ and, with the failsafe `level`, for a pilot who stopped commanding. `calc_output
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..model.fields import Checked, setting
 from .commands import Inputs
 from .flight_path import FlightPathController, FlightPathGains
+from .handling import gains_for_kite
 from .kite_state import KiteState
 
 # the joints of controls/attitude, in this order
@@ -71,9 +72,10 @@ def horizon_bank(attitude: np.ndarray) -> float:
 class FlyByWire:
     """Bank and α set points -> deflections, through the autopilot's inner loops."""
 
-    def __init__(self, settings: AssistedSettings = AssistedSettings()):
-        self.settings = settings
-        self.loops = FlightPathController(settings.gains)
+    def __init__(self, settings: AssistedSettings = AssistedSettings(), kite=None):
+        """`kite`: the kite it flies, as for the Autopilot (control/handling.py)."""
+        self.settings = replace(settings, gains=gains_for_kite(settings.gains, kite))
+        self.loops = FlightPathController(self.settings.gains)
 
     def advance(self, state: KiteState, command: AttitudeCommand, dt: float):
         """The deflections (no winch set point) and the loops' next state (pure)."""

@@ -16,6 +16,7 @@ from .commands import Inputs
 from .figure_eight import FigureEightPlanner, FigureEightSettings
 from .flight_path import FlightPathController, FlightPathGains
 from .force_alpha import ForceAlphaGains
+from .handling import gains_for_kite
 from .kite_state import KiteState
 from .winch_controller import WinchControlParameters, WinchController, WinchMode, WinchStep
 
@@ -177,7 +178,11 @@ class AutopilotStep:
 
 
 class Autopilot:
-    def __init__(self, settings: AutopilotSettings = AutopilotSettings()):
+    def __init__(self, settings: AutopilotSettings = AutopilotSettings(), kite=None):
+        """`kite` (a name, path or KiteDefinition): the kite it flies, to which the inner loops'
+        gains are carried from the kite they were tuned on (control/handling.py); none: the
+        gains as they are."""
+        settings = replace(settings, gains=gains_for_kite(settings.gains, kite))
         self.settings = settings
         self.flight = FlightPathController(settings.gains)
         self.winch = WinchController(settings.winch_control)

@@ -109,6 +109,12 @@ class FlightPathGains(Checked):
     # aerodynamic damping): the α lagged 1.5-2 deg behind its set point in the reel-in's turns
     path_pitch_feedforward: float = setting(0.15, "elevator rad per rad/s of the path's pitch "
                                             "rate")
+    # the gains above are the thesis AP2's; another kite gets them carried to its own control
+    # and stability derivatives (control/handling.py), so that they ask the air for the same
+    # moments
+    tuned_on: str | None = setting("ap2", "the kite these gains were tuned on (a name or path): "
+                                   "flying another, they are scaled to its handling "
+                                   "(control/handling.py); none: used as they are")
 
 
 class FlightPathController:

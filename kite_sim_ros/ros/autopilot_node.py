@@ -86,12 +86,15 @@ class KiteAutopilotNode(Node):
         config = self.declare_parameter("config", "").value
         scenario = self.declare_parameter("scenario", "").value
         self.rate_hz = self.declare_parameter("rate_hz", 50.0).value
-        base = load_scenario(scenario).autopilot if scenario else load_autopilot(config or None)
+        flown = load_scenario(scenario) if scenario else None
+        base = flown.autopilot if flown else load_autopilot(config or None)
         if base is None:
             raise ConfigError(f"scenario {scenario}", "autopilot", "the scenario has no autopilot")
+        # the kite it flies: the inner loops' gains are carried to it (control/handling.py)
+        kite = self.declare_parameter("kite", flown.kite if flown else "ap2").value
         # every setting a parameter, its default the scenario's (or the file's, or the shipped)
         settings = declare_settings(self, AutopilotSettings, base)
-        self.autopilot = Autopilot(settings)
+        self.autopilot = Autopilot(settings, kite=kite)
         self.active = True
         self.commands = CommandPublisher(self)
         # the phase, and the winch controller's mode and limits (the force band of the cycle

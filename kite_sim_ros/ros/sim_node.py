@@ -125,7 +125,7 @@ class KiteSimNode(Node):
                                f"({self.mode}, {1.0 / self.dt:g} Hz, {s.solver.name})")
         self.commands = CommandState(self.sim.command_limits, node.command_timeout, node.failsafe,
                                      node.assisted)
-        self.fly_by_wire = FlyByWire(node.assisted)
+        self.fly_by_wire = FlyByWire(node.assisted, kite=self.sim.kite)
         self.flying_by_wire = False
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         commands = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)

@@ -142,7 +142,8 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     sim, schedule = build(scenario)
     sim.warm_up(1.0 / scenario.rate_hz)
     startup = time.perf_counter() - began
-    autopilot = Autopilot(scenario.autopilot) if scenario.autopilot is not None else None
+    autopilot = (Autopilot(scenario.autopilot, kite=sim.kite) if scenario.autopilot is not None
+                 else None)
     dt = 1.0 / scenario.rate_hz
     steps = int(round((duration or scenario.duration) / dt))
     recorder = None

@@ -21,6 +21,7 @@ from ..model.dynamics import (IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_INPUTS, make
 from ..sim.initial_state import InitialState, pack_state
 from ..sim.simulator import Simulator
 
+HANDLING_AIRSPEED = 25.0          # m/s: the middle of the AP2's pumping cycles (16-37 m/s)
 STEP = 1e-3                       # rad, rad/s (scaled to the rates' units) of the differences
 ROWS = ("Cl_beta", "Cl_p", "Cl_r", "Cl_da", "Cm_alpha", "Cm_q", "Cm_de", "Cn_beta", "Cn_p",
         "Cn_r", "Cn_dr", "Cn_da")
@@ -84,6 +85,18 @@ class Derivatives:
                 "Cm_alpha": alpha[1], "Cm_q": q[1] / c2v, "Cm_de": de[1],
                 "Cn_beta": beta[2], "Cn_p": p[2] / b2v, "Cn_r": r[2] / b2v, "Cn_dr": dr[2],
                 "Cn_da": da[2]}
+
+
+    def handling(self):
+        """The derivatives the autopilot's inner loops act through (control/handling.py), per
+        rad and per rad/s."""
+        from ..control.handling import Handling
+        t = {name: float(value) for name, value in self.table().items()}
+        b2v, c2v = self.span / (2 * self.airspeed), self.chord / (2 * self.airspeed)
+        return Handling(roll_control=-t["Cl_da"], roll_damping=-t["Cl_p"] * b2v,
+                        pitch_control=-t["Cm_de"], pitch_stiffness=-t["Cm_alpha"],
+                        pitch_damping=-t["Cm_q"] * c2v, yaw_control=-t["Cn_dr"],
+                        yaw_stiffness=t["Cn_beta"], yaw_damping=-t["Cn_r"] * b2v)
 
 
 def _scaled(value, step):

@@ -28,7 +28,7 @@ def simulated_log(scenario, seconds: float, heading_deg: float = 104.0,
     hold = max(1, int(round(EXCITATION_HOLD * scenario.rate_hz)))
     excitation = np.zeros(3)
     sim, _ = build(scenario)
-    autopilot = Autopilot(scenario.autopilot)
+    autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
     dt = 1.0 / scenario.rate_hz
     rows = []
     obs = sim.observation
