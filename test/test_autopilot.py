@@ -289,6 +289,29 @@ def test_five_pumping_cycles_each_gain_energy_and_reel_in_costs_under_a_quarter(
             assert c[f"time_force_controlled_{phase}"] > 0.0, phase
 
 
+def test_the_2017_kite_flies_the_pumping_cycles_on_the_gains_carried_to_it():
+    """control/handling.py: the calibrated 2017 AP2 rolls twice as hard per degree of aileron as
+    the thesis' kite, and its tail resists α with a third of the thesis kite's C_m,α. At v_ref
+    9.0 m/s, on the thesis kite's gains as they are, it crashed at 163 s, in its second cycle
+    (as at 9.6; at 9.3 it flew, 85 % of the force-controlled time in its band); on the gains
+    carried to its derivatives it flies its cycles, each gaining energy (650 s at all three:
+    95-97 % in the band)."""
+    from kite_sim_ros.sim.runner import run_scenario
+    from kite_sim_ros.sim.scenario import load_scenario
+    scenario = load_scenario("pumping_cycles", {"kite": "ap2_2017_fitted",
+                                                "environment": {"v_ref": 9.0}})
+    s = run_scenario(scenario, out=None, duration=260.0)
+    assert not s["crashed"] and s["solver_failures"] == 0 and s["sim_time"] >= 259.9
+    cycles = s["pumping_cycles"]
+    assert len(cycles) >= 2
+    for c in cycles:
+        assert c["energy_net"] > 0.0 and c["reel_in_fraction"] < 0.25
+        assert c["alpha_mean_reel_out"] < math.radians(9.0)     # below the stall, by far
+    assert s["band_fraction"] > 0.9          # on the thesis gains, at 9.3 m/s: 0.85
+    # what the carried gains do not mend: the power phase's turns sideslip up to 40-45 deg
+    # (the thesis kite: 12; docs/validation.md)
+
+
 def _band(phase):
     """[f_low − 10 %, f_high + 10 %] of a phase, from the scenario's autopilot settings."""
     from kite_sim_ros.sim.scenario import load_scenario

@@ -1,11 +1,12 @@
 """The inner loops' gains carried from the kite they were tuned on to the kite that flies.
 
 The flight path controller (flight_path.py) was tuned on the thesis' AP2. Its gains are
-deflections per unit of error, and what a deflection does is the kite's: the 2017 AP2 of
-Malz et al. rolls twice as hard per degree of aileron as the thesis' (its fitted aileron
-effectiveness), its fin holds the nose into the wind with 80 % of the thesis kite's C_n,β and
+deflections per unit of error, and what a deflection does is the kite's: the calibrated 2017
+AP2 (ap2_2017_fitted) rolls twice as hard per degree of aileron as the thesis' (its fitted
+aileron effectiveness), its fin holds the nose into the wind with 80 % of the thesis kite's C_n,β and
 its tail resists α with a third of its C_m,α. Flown with the thesis kite's gains it crashed in
-its second turn; the constants that fly one kite fly another only by luck.
+its second pumping cycle at two of three winds (docs/validation.md); the constants that fly one
+kite fly another only by luck.
 
 So each gain is moved so that the loop asks the air for the same moment coefficient, in total
 with the kite's own aerodynamic stiffness and damping, as it did on the tuning kite:
@@ -25,7 +26,7 @@ Why the moment coefficients and not the angular accelerations (which would bring
 inertia): the sideslip and α that a disturbing moment coefficient leaves are set by the total
 stiffness, and a turn's sideslip is what crashed the 2017 kite (β 22-40 deg at the entry of the
 power phase's first turn); matching the stiffness per inertia instead (C_n,β / I_zz) left its
-sideslip gain at 1.7 instead of 2.0, and one of three winds crashed (docs/validation.md).
+sideslip gain at 1.7 instead of 2.0, and it crashed at one of three winds (docs/validation.md).
 """
 from __future__ import annotations
 
