@@ -308,8 +308,9 @@ def test_the_2017_kite_flies_the_pumping_cycles_on_the_gains_carried_to_it():
         assert c["energy_net"] > 0.0 and c["reel_in_fraction"] < 0.25
         assert c["alpha_mean_reel_out"] < math.radians(9.0)     # below the stall, by far
     assert s["band_fraction"] > 0.9          # on the thesis gains, at 9.3 m/s: 0.85
-    # what the carried gains do not mend: the power phase's turns sideslip up to 40-45 deg
-    # (the thesis kite: 12; docs/validation.md)
+    # the aileron's limit carried too: a turn's bank step no longer rolls the kite faster than
+    # its yaw follows (44 deg of sideslip without it; the thesis kite: 12 deg)
+    assert max(-s["beta_min_deg"], s["beta_max_deg"]) < 20.0
 
 
 def _band(phase):

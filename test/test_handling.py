@@ -1,7 +1,8 @@
 """The inner loops' gains carried to another kite (control/handling.py): on the kite that flies,
 a loop asks the air for the moment it asked of the kite it was tuned on, in total with the
 kite's own stiffness and damping; a kite whose aileron works twice as hard gets half the bank
-gain; the tuning kite keeps its gains to the bit; reversed controls are refused."""
+gain and half the aileron it may command; the tuning kite keeps its gains to the bit; reversed
+controls are refused."""
 import dataclasses
 
 import numpy as np
@@ -90,6 +91,18 @@ def test_an_aileron_twice_as_effective_halves_the_roll_gains_and_leaves_the_othe
         assert getattr(gains, other) == pytest.approx(getattr(TUNED, other), rel=1e-9), other
     assert gains.alpha.kp == pytest.approx(TUNED.alpha.kp, rel=1e-9)
     assert gains.course == TUNED.course
+    # at full deflection it would roll twice as hard: the bank loop asks for half of it
+    assert gains.aileron_limit == pytest.approx(np.radians(kite.wing.control.max_deflection_deg)
+                                                / 2, rel=1e-4)
+
+
+def test_an_aileron_half_as_effective_keeps_the_kites_own_limit():
+    kite = load_kite("ap2")
+    wing = dataclasses.replace(kite.wing, control=dataclasses.replace(kite.wing.control,
+                                                                      effectiveness=0.5))
+    gains = gains_for_kite(TUNED, dataclasses.replace(kite, name="ap2_weak_aileron", wing=wing))
+    assert gains.bank_kp == pytest.approx(2 * TUNED.bank_kp, rel=1e-4)
+    assert gains.aileron_limit is None           # the kite's 30 deg: it cannot give more
 
 
 def test_the_tuning_kite_keeps_its_gains_to_the_bit():

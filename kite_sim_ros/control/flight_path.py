@@ -109,6 +109,11 @@ class FlightPathGains(Checked):
     # aerodynamic damping): the α lagged 1.5-2 deg behind its set point in the reel-in's turns
     path_pitch_feedforward: float = setting(0.15, "elevator rad per rad/s of the path's pitch "
                                             "rate")
+    # a kite whose aileron rolls it harder than the tuning kite's at full deflection rolls
+    # faster than its yaw follows: the 2017 AP2 (twice the aileron) sideslipped 44 deg when a
+    # turn's bank step saturated it (control/handling.py carries the limit)
+    aileron_limit: float | None = setting(None, "|aileron| the bank loop commands at most, rad "
+                                          "(none: the kite's own limit)", gt=0.0)
     # the gains above are the thesis AP2's; another kite gets them carried to its own control
     # and stability derivatives (control/handling.py), so that they ask the air for the same
     # moments
@@ -166,6 +171,8 @@ class FlightPathController:
         # +aileron rolls left: a bank short of the set point (to the right) needs -aileron
         bank = state.bank if bank is None else bank
         aileron = -g.bank_kp * (bank_set - bank) + g.roll_damping * p
+        if g.aileron_limit is not None:
+            aileron = clamp(aileron, g.aileron_limit)
         # +rudder yaws left: sideslip from the right (β > 0) is turned into by yawing right
         rudder = -g.sideslip_kp * state.sideslip + g.yaw_damping * r
         # +elevator pitches nose down: too much α needs +elevator, more α set (or a turn

@@ -19,8 +19,12 @@ C_n,β for the sideslip; none for the bank), the damping derivative for a loop o
 (C_l,p, C_m,q, C_n,r, per rad/s at the airspeed of the derivatives). The integral gain and the
 feed-forwards carry ratios: the α feed-forward is the trim slope C_m,α / C_m,δe (rad of elevator
 per rad of α) and scales with it; the path pitch feed-forward cancels the air's pitch damping of
-a turn (C_m,q / C_m,δe) and scales with that. The course loop is kinematic and stays. A kite
-with the tuning kite's derivatives keeps its gains as they are, to the bit.
+a turn (C_m,q / C_m,δe) and scales with that. The course loop is kinematic and stays. Where
+the kite's aileron gives more roll moment at full deflection than the tuning kite's, the bank
+loop's aileron is limited to the tuning kite's largest roll moment: at a turn's bank step the
+saturated aileron otherwise rolls the kite faster than its fin turns the nose after it (the
+calibrated 2017 kite sideslipped 44 deg; with the limit 12.6, as the thesis kite). A kite with
+the tuning kite's derivatives keeps its gains as they are, to the bit.
 
 Why the moment coefficients and not the angular accelerations (which would bring in the
 inertia): the sideslip and α that a disturbing moment coefficient leaves are set by the total
@@ -49,6 +53,7 @@ class Handling:
     yaw_control: float         # -C_n,δr: +rudder yaws nose left
     yaw_stiffness: float       # C_n,β
     yaw_damping: float         # -C_n,r b / 2V
+    aileron_max: float         # rad, the aileron's largest deflection
 
     @property
     def trim_slope(self) -> float:
@@ -77,8 +82,12 @@ def scaled_gains(gains: FlightPathGains, kite: Handling, tuned: Handling) -> Fli
         return gains
     g = gains
     pitch_ratio = tuned.pitch_control / kite.pitch_control
+    # the largest roll moment the bank loop asks for: the tuning kite's at full aileron
+    tuned_limit = tuned.aileron_max if g.aileron_limit is None else g.aileron_limit
+    aileron_limit = tuned_limit * tuned.roll_control / kite.roll_control
     return replace(
         g,
+        aileron_limit=aileron_limit if aileron_limit < kite.aileron_max else g.aileron_limit,
         bank_kp=_matched(g.bank_kp, 0.0, tuned.roll_control, 0.0, kite.roll_control),
         roll_damping=_matched(g.roll_damping, tuned.roll_damping, tuned.roll_control,
                               kite.roll_damping, kite.roll_control),

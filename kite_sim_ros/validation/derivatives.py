@@ -12,6 +12,8 @@ them, in FRD).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -96,7 +98,8 @@ class Derivatives:
         return Handling(roll_control=-t["Cl_da"], roll_damping=-t["Cl_p"] * b2v,
                         pitch_control=-t["Cm_de"], pitch_stiffness=-t["Cm_alpha"],
                         pitch_damping=-t["Cm_q"] * c2v, yaw_control=-t["Cn_dr"],
-                        yaw_stiffness=t["Cn_beta"], yaw_damping=-t["Cn_r"] * b2v)
+                        yaw_stiffness=t["Cn_beta"], yaw_damping=-t["Cn_r"] * b2v,
+                        aileron_max=math.radians(self.sim.kite.wing.control.max_deflection_deg))
 
 
 def _scaled(value, step):
