@@ -294,6 +294,23 @@ def test_fast_mode_publishes_clock_that_drives_a_use_sim_time_timer():
         h.close()
 
 
+@pytest.mark.parametrize("delay", [0.5, 2.0, 4.0])
+def test_a_stop_during_start_up_ends_quietly(delay):
+    """SIGTERM (a launcher's stop, a batch system's) may come while the model loads, before
+    the node spins: wherever it lands, the node ends without a traceback, as a stop (0), or
+    killed by the signal before Python's handlers are up."""
+    process = launch(domain=DOMAIN + 70)
+    time.sleep(delay)
+    process.send_signal(signal.SIGTERM)
+    try:
+        process.wait(timeout=30)
+    finally:
+        process.kill()
+    stderr = process.stderr.read()
+    assert "Traceback" not in stderr, stderr
+    assert process.returncode in (0, -signal.SIGTERM), (process.returncode, stderr)
+
+
 def test_lockstep_advances_exactly_one_step_per_answer():
     h = Harness("time_mode:=lockstep", "lockstep.timeout:=30.0", domain=DOMAIN + 60)
 

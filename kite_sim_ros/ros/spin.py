@@ -39,6 +39,21 @@ def init_and_make(prog: str, make_node, argv=None):
         print(f"{prog}: {describe(e)}", file=sys.stderr)
         rclpy.try_shutdown()
         return None
+    except KeyboardInterrupt:
+        _stopped_while_starting(prog)
+    except Exception:
+        if rclpy.ok():          # a real error
+            raise
+        # SIGTERM while the node was built (the model loads or compiles for seconds): rclpy's
+        # handler shut the context, and the next call into rcl raised
+        _stopped_while_starting(prog)
+
+
+def _stopped_while_starting(prog: str):
+    """A stop asked for before the node ran: one line, and the exit code of a stop (0)."""
+    print(f"{prog}: stopped while starting", file=sys.stderr)
+    rclpy.try_shutdown()
+    raise SystemExit(0)
 
 
 def spin_node(prog: str, make_node, argv=None) -> int:
