@@ -33,8 +33,9 @@ def main(argv=None) -> int:
     reel_out = log.t >= FC114_REEL_OUT_START
     wind = float(np.mean(np.linalg.norm(log.wind_ned[reel_out, :2], axis=1)))
     means = reel_out_means(log, start=FC114_REEL_OUT_START)
-    fig = power_curve(rows, list(manifest["axes"]), f"{manifest['scenario']}: the AP2 over the "
-                      "wind, by the shipped autopilot")
+    overridden = f" ({', '.join(manifest['set'])})" if manifest.get("set") else ""
+    fig = power_curve(rows, list(manifest["axes"]), f"{manifest['scenario']}{overridden}: the AP2 "
+                      "over the wind, by the shipped autopilot")
     ax = fig.axes[0]
     ax.plot([wind], [FLIGHT_CYCLE_KW], "*", color="black", markersize=12,
             label=f"FC114, the flight: cycle mean ({wind:.1f} m/s at the aircraft)")

@@ -143,7 +143,8 @@ def main(argv=None) -> int:
     print(f"{len(rows)} runs: " + ", ".join(f"{n} {s}" for s, n in counts.items())
           + f"; {len(runs)} flown in {wall:.0f} s of wall time, the cluster's start included "
           f"({flown / wall if wall > 0 else 0.0:.1f} simulated s per wall s)")
-    title = f"{Path(args.scenario).stem}: {base.description}".rstrip(": ")
+    overridden = f" ({', '.join(args.set)})" if args.set else ""      # e.g. another kite
+    title = f"{Path(args.scenario).stem}{overridden}: {base.description}".rstrip(": ")
     for path in draw_all(rows, axes, title, args.out):
         print(f"  wrote {path}")
     print(f"  wrote {args.out / RESULTS_CSV}, {args.out / RESULTS_PARQUET}")
