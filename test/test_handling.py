@@ -11,6 +11,7 @@ import pytest
 from kite_sim_ros.control.flight_path import FlightPathGains
 from kite_sim_ros.control.handling import Handling, gains_for_kite, kite_handling
 from kite_sim_ros.io.kite_files import load_kite
+from kite_sim_ros.io.schema import ConfigError
 from kite_sim_ros.validation.derivatives import HANDLING_AIRSPEED, Derivatives
 
 TUNED = FlightPathGains()
@@ -114,6 +115,6 @@ def test_the_tuning_kite_keeps_its_gains_to_the_bit():
 def test_a_kite_with_a_reversed_control_is_refused():
     fitted = kite_handling("ap2_2017_fitted")
     reversed_rudder = dataclasses.replace(fitted, yaw_control=-fitted.yaw_control)
-    with pytest.raises(ValueError, match="kite mirrored: its yaw_control"):
+    with pytest.raises(ConfigError, match="kite mirrored: vt.control: its yaw_control"):
         reversed_rudder.check("mirrored")
     assert isinstance(fitted, Handling) and fitted.yaw_control > 0

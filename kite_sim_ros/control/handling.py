@@ -37,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
+from ..io.schema import ConfigError
 from .flight_path import FlightPathGains
 
 
@@ -61,13 +62,16 @@ class Handling:
         return self.pitch_stiffness / self.pitch_control
 
     def check(self, name: str) -> None:
-        controls = {"roll_control": self.roll_control, "pitch_control": self.pitch_control,
-                    "yaw_control": self.yaw_control}
-        for what, value in controls.items():
+        """Refuses (ConfigError naming the kite and the surface) a kite whose surface moves it
+        the other way: gains carried to it would turn every loop into positive feedback."""
+        controls = {"wing.control": ("roll_control", self.roll_control),
+                    "ht.control": ("pitch_control", self.pitch_control),
+                    "vt.control": ("yaw_control", self.yaw_control)}
+        for field, (what, value) in controls.items():
             if not value > 0.0:
-                raise ValueError(f"kite {name}: its {what} is {value:.4g}; the autopilot's "
-                                 "inner loops need the control surfaces' conventional signs "
-                                 "(docs/model.md §1)")
+                raise ConfigError(f"kite {name}", field, f"its {what} is {value:.4g}; the "
+                                  "autopilot's inner loops need the control surfaces' "
+                                  "conventional signs (docs/model.md §1)")
 
 
 def _matched(gain: float, natural_tuned: float, control_tuned: float, natural: float,
@@ -110,9 +114,17 @@ def scaled_gains(gains: FlightPathGains, kite: Handling, tuned: Handling) -> Fli
 def kite_handling(kite) -> Handling:
     """A kite's Handling (a name, path or KiteDefinition), from its derivatives in a trimmed
     glide (validation/derivatives.py; about 0.1 s once the model is compiled)."""
+    from ..sim.initial_state import InitialStateError
     from ..validation.derivatives import Derivatives, HANDLING_AIRSPEED
-    handling = Derivatives(kite, HANDLING_AIRSPEED).handling()
-    handling.check(kite if isinstance(kite, str) else kite.name)
+    name = kite if isinstance(kite, str) else kite.name
+    try:
+        handling = Derivatives(kite, HANDLING_AIRSPEED).handling()
+    except InitialStateError as e:
+        raise InitialStateError(f"carrying the autopilot's gains to kite {name} (its derivatives "
+                                f"in a trimmed glide at {HANDLING_AIRSPEED:g} m/s): {e}; "
+                                "autopilot.gains.tuned_on: null flies the gains as they "
+                                "are") from e
+    handling.check(name)
     return handling
 
 
