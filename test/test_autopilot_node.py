@@ -102,3 +102,26 @@ def test_the_node_pair_in_lockstep_flies_the_headless_flight():
     # the flight's own sensitivity grows to about a millimetre in 10 s
     assert deviation < 0.01, f"{deviation:.4f} m apart"
     assert set(phases) == {"power"}
+
+
+def test_the_node_carries_its_gains_to_the_scenarios_kite_or_the_one_named():
+    """kite_autopilot flies the gains kite_run flies: carried to the scenario's kite by default
+    (control/handling.py), or to `-p kite:=NAME`."""
+    from rclpy.parameter import Parameter
+    from kite_sim_ros.control.handling import gains_for_kite
+    from kite_sim_ros.ros.autopilot_node import KiteAutopilotNode
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=170 + os.getpid() % 30)
+    tuned = load_scenario("pumping_cycles").autopilot.gains
+    try:
+        for extra, kite in (([], "ap2"), ([Parameter("kite", value="ap2_2017_fitted")],
+                                          "ap2_2017_fitted")):
+            node = KiteAutopilotNode(context=context, parameter_overrides=[
+                Parameter("scenario", value="pumping_cycles"), *extra])
+            try:
+                assert node.autopilot.settings.gains == gains_for_kite(tuned, kite)
+            finally:
+                node.destroy_node()
+        assert gains_for_kite(tuned, "ap2_2017_fitted").bank_kp < 0.6 * tuned.bank_kp
+    finally:
+        rclpy.shutdown(context=context)
