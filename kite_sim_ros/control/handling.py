@@ -86,12 +86,13 @@ def scaled_gains(gains: FlightPathGains, kite: Handling, tuned: Handling) -> Fli
         return gains
     g = gains
     pitch_ratio = tuned.pitch_control / kite.pitch_control
-    # the largest roll moment the bank loop asks for: the tuning kite's at full aileron
+    # the largest roll moment the bank loop asks for: the tuning kite's at its limit (none: at
+    # full aileron); a kite that cannot give that much flies to its own limit
     tuned_limit = tuned.aileron_max if g.aileron_limit is None else g.aileron_limit
     aileron_limit = tuned_limit * tuned.roll_control / kite.roll_control
     return replace(
         g,
-        aileron_limit=aileron_limit if aileron_limit < kite.aileron_max else g.aileron_limit,
+        aileron_limit=aileron_limit if aileron_limit < kite.aileron_max else None,
         bank_kp=_matched(g.bank_kp, 0.0, tuned.roll_control, 0.0, kite.roll_control),
         roll_damping=_matched(g.roll_damping, tuned.roll_damping, tuned.roll_control,
                               kite.roll_damping, kite.roll_control),
