@@ -38,10 +38,12 @@ def closed_loop(d, gains, h=H):
         return (plus - minus) / (2 * h) / scale
     g = gains
     return {
-        "pitch stiffness": slope(alpha=lambda e: e, deflections=lambda e: (0, g.alpha.kp * e, 0))[1],
+        "pitch stiffness": slope(alpha=lambda e: e,
+                                 deflections=lambda e: (0, g.alpha.kp * e, 0))[1],
         "pitch damping": slope(rates=lambda e: (0, e, 0),
                                deflections=lambda e: (0, g.pitch_damping * e, 0))[1],
-        "yaw stiffness": slope(beta=lambda e: e, deflections=lambda e: (0, 0, -g.sideslip_kp * e))[2],
+        "yaw stiffness": slope(beta=lambda e: e,
+                               deflections=lambda e: (0, 0, -g.sideslip_kp * e))[2],
         "yaw damping": slope(rates=lambda e: (0, 0, e),
                              deflections=lambda e: (0, 0, g.yaw_damping * e))[2],
         "roll damping": slope(rates=lambda e: (e, 0, 0),

@@ -110,8 +110,8 @@ class FlightPathGains(Checked):
     path_pitch_feedforward: float = setting(0.15, "elevator rad per rad/s of the path's pitch "
                                             "rate")
     # a kite whose aileron rolls it harder than the tuning kite's at full deflection rolls
-    # faster than its yaw follows: the 2017 AP2 (twice the aileron) sideslipped 44 deg when a
-    # turn's bank step saturated it (control/handling.py carries the limit)
+    # faster than its yaw follows: the calibrated 2017 AP2 (twice the aileron) sideslipped
+    # 44 deg when a turn's bank step saturated it (control/handling.py carries the limit)
     aileron_limit: float | None = setting(None, "|aileron| the bank loop commands at most, rad "
                                           "(none: the kite's own limit)", gt=0.0)
     # the gains above are the thesis AP2's; another kite gets them carried to its own control

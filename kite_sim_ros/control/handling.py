@@ -3,10 +3,10 @@
 The flight path controller (flight_path.py) was tuned on the thesis' AP2. Its gains are
 deflections per unit of error, and what a deflection does is the kite's: the calibrated 2017
 AP2 (ap2_2017_fitted) rolls twice as hard per degree of aileron as the thesis' (its fitted
-aileron effectiveness), its fin holds the nose into the wind with 80 % of the thesis kite's C_n,β and
-its tail resists α with a third of its C_m,α. Flown with the thesis kite's gains it crashed in
-its second pumping cycle at two of three winds (docs/validation.md); the constants that fly one
-kite fly another only by luck.
+aileron effectiveness), its fin holds the nose into the wind with 80 % of the thesis kite's
+C_n,β and its tail resists α with a third of its C_m,α. Flown with the thesis kite's gains it
+crashed in its second pumping cycle at two of three winds (docs/validation.md); the constants
+that fly one kite fly another only by luck.
 
 So each gain is moved so that the loop asks the air for the same moment coefficient, in total
 with the kite's own aerodynamic stiffness and damping, as it did on the tuning kite:

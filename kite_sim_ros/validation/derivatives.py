@@ -88,7 +88,6 @@ class Derivatives:
                 "Cn_beta": beta[2], "Cn_p": p[2] / b2v, "Cn_r": r[2] / b2v, "Cn_dr": dr[2],
                 "Cn_da": da[2]}
 
-
     def handling(self):
         """The derivatives the autopilot's inner loops act through (control/handling.py), per
         rad and per rad/s."""
