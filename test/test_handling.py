@@ -86,8 +86,10 @@ def test_an_aileron_twice_as_effective_halves_the_roll_gains_and_leaves_the_othe
     wing = dataclasses.replace(kite.wing, control=dataclasses.replace(kite.wing.control,
                                                                       effectiveness=2.0))
     gains = gains_for_kite(TUNED, dataclasses.replace(kite, name="ap2_strong_aileron", wing=wing))
-    # the aileron's derivative doubles to the differences' O(H^2); the roll damping of the air
-    # (C_l,p) does not depend on the aileron, so the damping gain halves with the bank gain
+    # the aileron's increment is linear in its effectiveness, so its derivative doubles (1e-12
+    # here; 1e-4 leaves room for an aero-table sample that the doubled deflection straddles,
+    # see above); the roll damping of the air (C_l,p) does not depend on the aileron, so the
+    # damping gain halves with the bank gain
     assert gains.bank_kp == pytest.approx(TUNED.bank_kp / 2, rel=1e-4)
     assert gains.roll_damping == pytest.approx(TUNED.roll_damping / 2, rel=1e-4)
     for other in ("sideslip_kp", "yaw_damping", "pitch_damping", "alpha_feedforward"):
