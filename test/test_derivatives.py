@@ -20,19 +20,14 @@ def thesis():
     return Derivatives("ap2", AIRSPEED)
 
 
-def coefficients(d, moment):
-    return moment / np.array([d.q * d.area * d.span, d.q * d.area * d.chord,
-                              d.q * d.area * d.span])
-
-
 def test_the_trimmed_glide_has_no_moment_and_symmetric_motions_do_not_couple(thesis):
     # roundoff of moments of ~100 N m from forces of ~400 N: 1e-12 of the scale
-    assert np.abs(coefficients(thesis, thesis.moment())).max() < 1e-12
+    assert np.abs(thesis.coefficients(thesis.moment())).max() < 1e-12
     step = 1e-3
-    sideslip = coefficients(thesis, thesis.moment(beta=step) - thesis.moment(beta=-step))
-    incidence = coefficients(thesis, thesis.moment(alpha=step) - thesis.moment(alpha=-step))
-    roll_rate = coefficients(thesis, thesis.moment(rates=(step, 0, 0))
-                             - thesis.moment(rates=(-step, 0, 0)))
+    sideslip = thesis.coefficients(thesis.moment(beta=step) - thesis.moment(beta=-step))
+    incidence = thesis.coefficients(thesis.moment(alpha=step) - thesis.moment(alpha=-step))
+    roll_rate = thesis.coefficients(thesis.moment(rates=(step, 0, 0))
+                                    - thesis.moment(rates=(-step, 0, 0)))
     assert abs(sideslip[1]) < 1e-12 * abs(sideslip[2])            # no pitch from sideslip
     assert np.abs(incidence[[0, 2]]).max() < 1e-12 * abs(incidence[1])   # no roll or yaw from α
     assert abs(roll_rate[1]) < 1e-12 * abs(roll_rate[0])

@@ -30,12 +30,10 @@ def closed_loop(d, gains, h=H):
     (central differences of step h): what the air does to the kite plus what the loop commands.
     Signs of flight_path.py: elevator = kp (α - α_set) + kd q, rudder = -kp β + kd r,
     aileron = kd p (and -kp times the bank error, which the air does not restore)."""
-    scale = np.array([d.q * d.area * d.span, d.q * d.area * d.chord, d.q * d.area * d.span])
-
     def slope(**motion):
         plus = d.moment(**{k: v(h) for k, v in motion.items()})
         minus = d.moment(**{k: v(-h) for k, v in motion.items()})
-        return (plus - minus) / (2 * h) / scale
+        return d.coefficients((plus - minus) / (2 * h))
     g = gains
     return {
         "pitch stiffness": slope(alpha=lambda e: e,

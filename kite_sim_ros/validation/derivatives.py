@@ -68,17 +68,20 @@ class Derivatives:
         self.last_surfaces = w.surfaces.copy()     # (4, N_SURFACE_DIAG): α_eff, C_L, ...
         return e.T @ np.sum(np.cross(positions - cg, w.forces), axis=0)
 
+    def coefficients(self, moment):
+        """A moment in body axes (N m) as C_l, C_m, C_n: over q S b, q S c, q S b."""
+        return moment / np.array([self.q * self.area * self.span, self.q * self.area * self.chord,
+                                  self.q * self.area * self.span])
+
     def table(self) -> dict:
         """{name: coefficient derivative} (ROWS), per rad and per normalised rate."""
         b2v, c2v = self.span / (2 * self.airspeed), self.chord / (2 * self.airspeed)
-        scale = np.array([self.q * self.area * self.span, self.q * self.area * self.chord,
-                          self.q * self.area * self.span])
 
         def d(**kwargs):
             (name, value), = kwargs.items()
             plus = self.moment(**{name: _scaled(value, STEP)})
             minus = self.moment(**{name: _scaled(value, -STEP)})
-            return (plus - minus) / (2 * STEP) / scale
+            return self.coefficients((plus - minus) / (2 * STEP))
 
         beta, alpha = d(beta=1.0), d(alpha=1.0)
         p, q, r = (d(rates=unit) for unit in np.eye(3))
