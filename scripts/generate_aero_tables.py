@@ -18,8 +18,10 @@ Needs the optional tools: `pip install .[aero]` (NeuralFoil, AeroSandbox). Per s
    from 5° beyond its range Kirke's post-stall correlation with the finite-AR factors, joined by
    a monotone cubic (PCHIP) and sampled at 1024 angles (kite_sim_ros.model.aero_tables.full_envelope_table).
 
-Writes config/aero/<kite>_<surface>_polar.csv (the lifting-line points), config/aero/
-<kite>_<surface>.csv (the table the simulator reads) and docs/aero/<kite>_aero_tables.png.
+Writes the table each surface's `aero_table` names in the kite definition (config/aero/
+<kite>_<surface>.csv when it names none; the table the simulator reads), the lifting-line points
+beside it (<table>_polar.csv) and docs/aero/<table prefix>_aero_tables.png. The AP2's tables are
+named ap2_*: the thesis' kite and the calibrated one share its surfaces' geometry and tables.
 """
 from __future__ import annotations
 
@@ -139,7 +141,7 @@ def provenance(kite, surface: str) -> list[str]:
         f"generator: scripts/generate_aero_tables.py (kite_sim_ros); kite {kite.name}, "
         f"surface {surface} ({SURFACE_TITLES[surface]})",
         f"airfoil: {s.airfoil}" + (" (stand-in for the unpublished FDD14)"
-                                   if kite.name == "ap2" and surface == "wing" else ""),
+                                   if table_stem(kite, surface) == "ap2_wing" else ""),
         f"geometry: span {s.span} m{' (fin height, analysed mirrored: 2h)' if surface == 'vt' else ''}, "
         f"root chord {s.root_chord} m, taper {s.taper}, LE sweep {s.le_sweep_deg} deg, "
         f"dihedral {s.dihedral_deg} deg",
@@ -197,11 +199,17 @@ def plot_tables(kite, tables: dict, polars: dict, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
+def table_stem(kite, surface: str) -> str:
+    """The stem of a surface's table: the file its kite definition names, else <kite>_<surface>."""
+    named = getattr(kite, surface).aero_table
+    return Path(named).stem if named else f"{kite.name}_{surface}"
+
+
 def read_polars(kite, surfaces, folder: Path):
     """The lifting-line points and header lines of polars written before (for --from-polars)."""
     polars, headers = {}, {}
     for surface in surfaces:
-        path = folder / f"{kite.name}_{surface}_polar.csv"
+        path = folder / f"{table_stem(kite, surface)}_polar.csv"
         polar = read_aero_csv(path, full_range=False)
         polars[surface] = (polar.alpha_deg, polar.cl, polar.cd, polar.cm)
         headers[surface] = [line[2:] for line in path.read_text().splitlines()
@@ -235,15 +243,18 @@ def main(argv=None) -> int:
         polars = lifting_line_polars(args.kite, args.surfaces, args.step, args.jobs)
         headers = {s: provenance(kite, s) for s in args.surfaces}
         for surface in args.surfaces:
-            write_aero_csv(out / f"{kite.name}_{surface}_polar.csv", *polars[surface], headers[surface])
+            write_aero_csv(out / f"{table_stem(kite, surface)}_polar.csv", *polars[surface],
+                           headers[surface])
     tables = {}
     for surface in args.surfaces:
         s = getattr(kite, surface)
         tables[surface] = t = full_envelope_table(*polars[surface], s.camber_pct, aspect_ratio(kite, surface))
-        write_aero_csv(out / f"{kite.name}_{surface}.csv", t.alpha_deg, t.cl, t.cd, t.cm,
+        table = out / f"{table_stem(kite, surface)}.csv"
+        write_aero_csv(table, t.alpha_deg, t.cl, t.cd, t.cm,
                        headers[surface] + [post_stall_provenance(kite, surface)])
-        print(f"  wrote {out / f'{kite.name}_{surface}.csv'}")
-    figure = Path(__file__).resolve().parent.parent / "docs" / "aero" / f"{kite.name}_aero_tables.png"
+        print(f"  wrote {table}")
+    prefix = table_stem(kite, args.surfaces[0]).rsplit("_", 1)[0]
+    figure = Path(__file__).resolve().parent.parent / "docs" / "aero" / f"{prefix}_aero_tables.png"
     plot_tables(kite, tables, polars, figure)
     print(f"  wrote {figure}")
     return 0

@@ -8,7 +8,8 @@ from kite_sim_ros.model.atmosphere import Environment
 from kite_sim_ros.sim.simulator import Simulator
 from kite_sim_ros.sim.solvers import SolverSettings
 
-sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
+sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0),
+                solver=SolverSettings(name="radau5ode"))
 recorder = BagRecorder(sys.argv[1], flush_seconds=float(sys.argv[2]), handle_signals=True)
 recorder.write_observation(sim.observation)
 while not recorder.stop_requested:

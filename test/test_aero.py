@@ -16,7 +16,7 @@ from kite_sim_ros.model.geometry import aspect_ratio
 from kite_sim_ros.paths import config_dir
 
 AERO = config_dir() / "aero"
-SURFACES = [(k, s) for k in ("ap2", "sgs136") for s in ("wing", "ht", "vt")]
+SURFACES = [(k, s) for k in ("ap2_thesis", "sgs136") for s in ("wing", "ht", "vt")]
 
 
 @pytest.fixture(scope="module")
@@ -28,12 +28,18 @@ def lookup(table, alpha_deg):
     return aero_lookup(table.coefficients(), math.radians(alpha_deg))
 
 
+def _polar_path(kite, surface):
+    """The lifting-line polar beside the table a kite's surface names (<table>_polar.csv)."""
+    table = Path(getattr(load_kite(kite), surface).aero_table)
+    return AERO / f"{table.stem}_polar.csv"
+
+
 @pytest.mark.parametrize("kite,surface", SURFACES)
 def test_post_stall_region_is_kirke_with_the_ar_factors(tables, kite, surface):
     definition = load_kite(kite)
     table = tables[kite, surface]
     s = getattr(definition, surface)
-    polar = read_aero_csv(AERO / f"{kite}_{surface}_polar.csv", full_range=False)
+    polar = read_aero_csv(_polar_path(kite, surface), full_range=False)
     # Away from the joins: 5° beyond the polar (where Kirke starts) up to 175° (the ±180° join).
     a = table.alpha_deg
     away = ((a >= polar.alpha_deg[-1] + 5) | (a <= polar.alpha_deg[0] - 5)) & (np.abs(a) <= 175)
@@ -85,7 +91,7 @@ def test_tables_have_1024_samples_no_thrust_and_close_at_180_deg(tables, kite, s
 @pytest.mark.parametrize("kite,surface", SURFACES)
 def test_the_table_follows_the_polar_to_stall_and_never_lifts_more_past_it(tables, kite, surface):
     table = tables[kite, surface]
-    polar = read_aero_csv(AERO / f"{kite}_{surface}_polar.csv", full_range=False)
+    polar = read_aero_csv(_polar_path(kite, surface), full_range=False)
     low, high = np.argmin(polar.cl), np.argmax(polar.cl)
     attached = slice(low, high + 1)
     for got, want in zip(lookup_all(table, polar.alpha_deg[attached]),
@@ -122,8 +128,8 @@ def test_symmetric_tails_have_odd_lift_and_even_drag(tables, kite, surface):
 
 
 def test_ap2_wing_has_the_physics_of_a_4_percent_cambered_wing_of_ar_9_9(tables):
-    table = tables["ap2", "wing"]
-    ar = aspect_ratio(load_kite("ap2"), "wing")
+    table = tables["ap2_thesis", "wing"]
+    ar = aspect_ratio(load_kite("ap2_thesis"), "wing")
     # Helmbold's lift slope, 2 pi AR / (2 + sqrt(4 + AR^2)) = 5.14 /rad at AR 9.91.
     helmbold = 2 * math.pi * ar / (2 + math.sqrt(4 + ar**2))
     slope = (lookup(table, 4.0)[0] - lookup(table, -2.0)[0]) / math.radians(6.0)
@@ -140,7 +146,7 @@ def test_ap2_wing_has_the_physics_of_a_4_percent_cambered_wing_of_ar_9_9(tables)
 
 
 def test_lookup_is_linear_interpolation_on_the_circle(tables):
-    table = tables["ap2", "wing"]
+    table = tables["ap2_thesis", "wing"]
     rng = np.random.default_rng(1)
     for alpha in rng.uniform(-179.99, 179.99, 200):
         got = lookup(table, alpha)
@@ -157,10 +163,10 @@ def test_lookup_is_linear_interpolation_on_the_circle(tables):
 def test_committed_table_is_what_the_generator_builds_from_its_polar(tables, kite, surface):
     definition = load_kite(kite)
     s = getattr(definition, surface)
-    polar = read_aero_csv(AERO / f"{kite}_{surface}_polar.csv", full_range=False)
+    polar = read_aero_csv(_polar_path(kite, surface), full_range=False)
     rebuilt = full_envelope_table(polar.alpha_deg, polar.cl, polar.cd, polar.cm, s.camber_pct,
                                   aspect_ratio(definition, surface))
-    committed = read_aero_csv(AERO / f"{kite}_{surface}.csv")
+    committed = read_aero_csv(Path(s.aero_table))
     for a, b in zip((rebuilt.cl, rebuilt.cd, rebuilt.cm), (committed.cl, committed.cd, committed.cm)):
         np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-11)
 
@@ -179,18 +185,19 @@ def test_lifting_line_reproduces_the_committed_polar():
         return polar.cl[i], polar.cd[i], polar.cm[i]
 
     for alpha in (4.0, 8.0):
-        _, _, cl, cd, cm = generator.lifting_line_point(("ap2", "ht", alpha))
+        _, _, cl, cd, cm = generator.lifting_line_point(("ap2_thesis", "ht", alpha))
         assert (cl, cd, cm) == pytest.approx(committed(alpha), rel=1e-6, abs=1e-9)
         # the symmetric tail's negative half is the mirror image
         assert (-cl, cd, -cm) == pytest.approx(committed(-alpha), rel=1e-6, abs=1e-9)
 
 
-def test_every_surface_of_both_kites_names_its_table():
-    for kite in ("ap2", "sgs136"):
+def test_every_surface_of_every_kite_names_its_table():
+    # the three AP2s share the thesis geometry's tables
+    for kite in ("ap2", "ap2_thesis", "ap2_2017", "sgs136"):
         definition = load_kite(kite)
         for surface in ("wing", "ht", "vt"):
             path = Path(getattr(definition, surface).aero_table)
-            assert path.is_absolute() and path.name == f"{kite}_{surface}.csv"
+            assert path.is_absolute() and path.name == f"{kite.split('_')[0]}_{surface}.csv"
 
 
 # --- file formats and their errors -------------------------------------------------------------
@@ -289,7 +296,7 @@ def test_a_polar_whose_lift_only_falls_is_refused_naming_the_file(tmp_path):
     alpha = np.arange(-10.0, 11.0, 1.0)
     path = tmp_path / "falling_polar.csv"
     write_aero_csv(path, alpha, -0.1 * alpha, 0.01 + 0 * alpha, 0 * alpha, header_lines=["test"])
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     broken = dataclasses.replace(kite, ht=dataclasses.replace(kite.ht, aero_table=str(path)))
     with pytest.raises(ConfigError, match="attached-flow") as info:
         surface_table(broken, "ht")

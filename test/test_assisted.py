@@ -119,7 +119,7 @@ def test_a_scripted_assisted_stick_flies_figures_of_eight():
     sim = Simulator(scenario.kite, environment=dataclasses.replace(scenario.environment),
                     tether=dataclasses.replace(scenario.tether, length=330.0),
                     initial=scenario.initial)
-    fbw, stick = FlyByWire(), StickAttitude()
+    fbw, stick = FlyByWire(kite=sim.kite), StickAttitude()
 
     def roll_stick(t):
         phase = t % 10.0

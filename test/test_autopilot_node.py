@@ -26,7 +26,7 @@ SECONDS = 10.0
 def headless_positions(seconds):
     scenario = load_scenario(SCENARIO)
     sim, _ = build(scenario)
-    autopilot = Autopilot(scenario.autopilot)
+    autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
     positions = {0: sim.observation.position.copy()}
     for k in range(1, int(round(seconds * scenario.rate_hz)) + 1):
         inputs = autopilot.step(KiteState.from_observation(sim.observation),
@@ -114,14 +114,14 @@ def test_the_node_carries_its_gains_to_the_scenarios_kite_or_the_one_named():
     rclpy.init(context=context, domain_id=170 + os.getpid() % 30)
     tuned = load_scenario("pumping_cycles").autopilot.gains
     try:
-        for extra, kite in (([], "ap2"), ([Parameter("kite", value="ap2_2017_fitted")],
-                                          "ap2_2017_fitted")):
+        for extra, kite in (([], "ap2"), ([Parameter("kite", value="ap2_thesis")],
+                                          "ap2_thesis")):
             node = KiteAutopilotNode(context=context, parameter_overrides=[
                 Parameter("scenario", value="pumping_cycles"), *extra])
             try:
                 assert node.autopilot.settings.gains == gains_for_kite(tuned, kite)
             finally:
                 node.destroy_node()
-        assert gains_for_kite(tuned, "ap2_2017_fitted").bank_kp < 0.6 * tuned.bank_kp
+        assert gains_for_kite(tuned, "ap2").bank_kp < 0.6 * tuned.bank_kp
     finally:
         rclpy.shutdown(context=context)

@@ -30,7 +30,7 @@ STEP = 0.02
 
 
 def _sim():
-    return Simulator("ap2", environment=Environment(v_ref=35.0),
+    return Simulator("ap2_thesis", environment=Environment(v_ref=35.0),
                      solver=SolverSettings(name="radau5ode"))
 
 

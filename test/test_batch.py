@@ -23,12 +23,12 @@ def kites():
     call (at most 5 solver steps, where the launch needs more): retried, failed, and after
     max_failed_steps failures in a row the flight failed."""
     return [
-        Simulator("ap2", environment=Environment(v_ref=30.0)),
-        Simulator("ap2", environment=Environment(v_ref=35.0),
+        Simulator("ap2_thesis", environment=Environment(v_ref=30.0)),
+        Simulator("ap2_thesis", environment=Environment(v_ref=35.0),
                   initial=InitialState(elevation_deg=40.0, azimuth_deg=10.0)),
-        Simulator("ap2", environment=Environment(v_ref=25.0),
+        Simulator("ap2_thesis", environment=Environment(v_ref=25.0),
                   solver=SolverSettings(maxsteps=5, max_retries=1)),
-        Simulator("ap2", environment=Environment(v_ref=32.0)),
+        Simulator("ap2_thesis", environment=Environment(v_ref=32.0)),
     ]
 
 
@@ -76,9 +76,10 @@ def test_a_batch_flies_each_kite_as_it_flies_alone_to_the_bit():
 
 def test_a_crash_in_a_batch_freezes_that_kite_only():
     vacuum = Environment(rho_0=0.0)
-    dropped = lambda: Simulator("ap2", environment=vacuum, tether=None,      # noqa: E731
+    dropped = lambda: Simulator("ap2_thesis", environment=vacuum, tether=None,      # noqa: E731
                                 initial=InitialState(position=(0.0, 0.0, 2.0)))
-    batch = BatchSimulator([dropped(), Simulator("ap2", environment=Environment(v_ref=30.0))])
+    batch = BatchSimulator([dropped(),
+                            Simulator("ap2_thesis", environment=Environment(v_ref=30.0))])
     alone = dropped()
     crashed_at = None
     for _ in range(50):
@@ -97,7 +98,7 @@ def test_a_crash_in_a_batch_freezes_that_kite_only():
 
 def test_a_batch_refuses_what_it_cannot_step():
     with pytest.raises(ValueError, match="radau_iia"):
-        BatchSimulator([Simulator("ap2", solver=SolverSettings(name="radau5ode"))])
-    batch = BatchSimulator([Simulator("ap2")])
+        BatchSimulator([Simulator("ap2_thesis", solver=SolverSettings(name="radau5ode"))])
+    batch = BatchSimulator([Simulator("ap2_thesis")])
     with pytest.raises(ValueError, match="1 kites"):
         batch.step(DT, [Inputs(), Inputs()])

@@ -9,7 +9,7 @@ import pytest
 from processes import console_command
 from kite_sim_ros.paths import config_dir
 
-KITE = (config_dir() / "kites" / "ap2.yaml").read_text()
+KITE = (config_dir() / "kites" / "ap2_thesis.yaml").read_text()
 
 
 def run(name, module, *args, cwd=None, timeout=120):

@@ -60,7 +60,7 @@ def _glides(kite, airspeeds=(16.0, 24.0, 32.0)):
 
 @pytest.fixture(scope="module")
 def thesis():
-    return load_kite("ap2")
+    return load_kite("ap2_thesis")
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ AIRSPEED = 25.0
 
 @pytest.fixture(scope="module")
 def thesis():
-    return Derivatives("ap2", AIRSPEED)
+    return Derivatives("ap2_thesis", AIRSPEED)
 
 
 def test_the_trimmed_glide_has_no_moment_and_symmetric_motions_do_not_couple(thesis):
@@ -46,7 +46,8 @@ def test_the_pitch_derivatives_give_the_trimmed_glides_elevator_slope(thesis):
     """Trim is C_m = 0, so along the glides d(elevator)/d(alpha) = -C_m,alpha / C_m,de; the
     glides 1 m/s either side, trimmed on their own, differ by about half a degree of alpha."""
     t = thesis.table()
-    slow, fast = Derivatives("ap2", AIRSPEED - 1.0), Derivatives("ap2", AIRSPEED + 1.0)
+    slow = Derivatives("ap2_thesis", AIRSPEED - 1.0)
+    fast = Derivatives("ap2_thesis", AIRSPEED + 1.0)
     slope = (fast.elevator - slow.elevator) / (fast.alpha - slow.alpha)
     # the secant over the glides against the tangent at the middle one: the tables' curvature
     assert -t["Cm_alpha"] / t["Cm_de"] == pytest.approx(slope, rel=0.01)
@@ -56,7 +57,7 @@ def test_a_dihedral_adds_the_roll_due_to_sideslip_of_strip_theory(thesis):
     """A straight tapered wing of dihedral Gamma: dC_l/dbeta = -C_L,alpha Gamma (1 + 2 lambda) /
     (6 (1 + lambda)) (Etkin & Reid, the strip integral of the lift the sideslip adds on each
     half). The model's two halves carry each half's lift at its centroid: the same integral."""
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     gamma = math.radians(3.0)
     wing = dataclasses.replace(kite.wing, dihedral_deg=math.degrees(gamma))
     dihedral = Derivatives(dataclasses.replace(kite, name="ap2_dihedral", wing=wing), AIRSPEED)
@@ -84,7 +85,7 @@ def test_the_fins_factor_scales_its_yaw_stiffness_and_rudder_and_leaves_pitch_al
     only through the trim: the fin's own drag, above the cg, scales too and shifts the trim
     elevator by 0.02 deg at η_v 0.5, which moves C_n,dr by 2e-6 and C_m,alpha by 5e-4 of
     themselves."""
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     models = {}
     for eta in (0.5, 0.75):
         corrections = dataclasses.replace(kite.corrections, fin_dynamic_pressure_ratio=eta)

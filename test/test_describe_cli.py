@@ -16,7 +16,7 @@ def run_describe(*args, cache):
 
 
 def test_json_carries_the_thesis_values(tmp_path):
-    out = run_describe("ap2", "--json", cache=tmp_path)
+    out = run_describe("ap2_thesis", "--json", cache=tmp_path)
     assert out.returncode == 0, out.stderr
     d = json.loads(out.stdout)
     assert [p["name"] for p in d["particles"]] == ["m0", "m1", "m2", "m3", "m4", "m5"]
@@ -30,7 +30,7 @@ def test_json_carries_the_thesis_values(tmp_path):
     assert mp["Izz"]["model"] == pytest.approx(59.298, abs=1.5e-3)
     assert mp["cg"]["model"][2] == pytest.approx(-0.0075, abs=2e-4)
     assert d["from_cache"] is False
-    again = json.loads(run_describe("ap2", "--json", cache=tmp_path).stdout)
+    again = json.loads(run_describe("ap2_thesis", "--json", cache=tmp_path).stdout)
     assert again["from_cache"] is True and again["particles"] == d["particles"]
 
 

@@ -61,7 +61,7 @@ def test_a_tether_fitted_at_any_window_start_carries_the_measured_tension(log):
     from kite_sim_ros.sim.simulator import Simulator
     from kite_sim_ros.validation.replay import initial_state
     frame = WindFrame.of_wind(log.wind_ned)
-    sim = Simulator("ap2", environment=Environment(), tether=TetherParameters())
+    sim = Simulator("ap2_thesis", environment=Environment(), tether=TetherParameters())
     longer = 0
     for t0 in (0.0, 4.0, 10.0, 12.0, 24.0):
         k = log.index(t0)
@@ -171,7 +171,7 @@ def test_the_log_s_deflection_signs_are_the_model_s_both_ways(log, tmp_path):
     from kite_sim_ros.sim.scenario import load_scenario
     from kite_sim_ros.validation.signs import kite_deflection_signs
     from kite_sim_ros.validation.synthetic import simulated_log
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     measured = kite_deflection_signs(log, kite)
     for surface, fit in measured.items():
         # significant at 3 sigma with the autocorrelation-corrected t

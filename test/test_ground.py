@@ -67,14 +67,14 @@ def test_its_jacobian_is_that_of_its_force():
 
 def test_a_kite_set_down_gently_lands_and_one_dropped_crashes():
     vacuum = Environment(rho_0=0.0)
-    gentle = Simulator("ap2", environment=vacuum, tether=None,
+    gentle = Simulator("ap2_thesis", environment=vacuum, tether=None,
                        initial=InitialState(position=(0.0, 0.0, 0.1)))    # 1.4 m/s at contact
     history = [gentle.step(0.02) for _ in range(150)]
     assert sum(o.touchdown for o in history) == 1 and not history[-1].crashed
     assert history[-1].kite_on_ground and np.abs(history[-1].kite_velocities).max() < 0.05
     depth = -history[-1].kite_positions[:, 2].min()
     assert 0.0 < depth < 5e-3                          # resting a few millimetres deep
-    dropped = Simulator("ap2", environment=vacuum, tether=None,
+    dropped = Simulator("ap2_thesis", environment=vacuum, tether=None,
                         initial=InitialState(position=(0.0, 0.0, 2.0)))
     history = [dropped.step(0.02) for _ in range(50)]
     crash = next(o for o in history if o.crashed)      # 6 m/s at impact, beyond 2 m/s
@@ -85,7 +85,7 @@ def test_a_slack_tether_lies_on_the_ground_pulls_only_and_the_kite_flies_on():
     # the shipped example commands (msg_examples/) at thesis Table 5.10's start: the kite sinks
     # towards the station, the tether goes slack and a particle lands; before, the compressed
     # tether pushed (-262 N) and the first particle on the ground ended the flight at 3.8 s
-    sim = Simulator("ap2", environment=Environment(v_ref=6.92))
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=6.92))
     history = [sim.step(0.02, Inputs(elevator=-0.05, winch_speed=2.0)) for _ in range(1500)]
     assert not any(o.crashed or o.failed or o.solver.failed for o in history)
     assert any(o.particles_on_ground > 0 for o in history)

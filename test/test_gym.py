@@ -58,7 +58,7 @@ def test_a_seed_sets_the_start_and_the_observation_is_the_kites_state():
 def test_the_autopilot_through_the_env_harvests_the_winchs_energy_and_a_random_stick_crashes(env):
     kite = env.unwrapped
     env.reset(seed=0)
-    pilot = Autopilot(kite.scenario.autopilot)
+    pilot = Autopilot(kite.scenario.autopilot, kite=kite.sim.kite)
     total, energy, truncated, terminated = 0.0, 0.0, False, False
     while not (terminated or truncated):
         _, reward, terminated, truncated, info = env.step(

@@ -22,7 +22,7 @@ H = 1e-3            # rad, rad/s: the size of the perturbations (the derivatives
 def kites():
     """The tuning kite (thesis AP2) and the 2017 AP2 of the calibration, with their gains."""
     return {name: (Derivatives(name, HANDLING_AIRSPEED), gains_for_kite(TUNED, name))
-            for name in ("ap2", "ap2_2017_fitted")}
+            for name in ("ap2_thesis", "ap2")}
 
 
 def closed_loop(d, gains, h=H):
@@ -59,19 +59,19 @@ def test_the_carried_gains_ask_the_air_for_the_tuning_kites_moments(kites):
     # from H to H/2 estimates it, on each kite; 1e-6 covers the roundoff (~1e-8 here)
     totals = {name: (closed_loop(*kites[name]), closed_loop(*kites[name], h=H / 2))
               for name in kites}
-    (tuned, tuned_half), (flown, flown_half) = totals["ap2"], totals["ap2_2017_fitted"]
+    (tuned, tuned_half), (flown, flown_half) = totals["ap2_thesis"], totals["ap2"]
     for loop in tuned:
         error = abs(tuned[loop] - tuned_half[loop]) + abs(flown[loop] - flown_half[loop])
         assert abs(flown_half[loop] - tuned_half[loop]) <= error + 1e-6 * abs(tuned[loop]), loop
     # and the loops do matter: the 2017 kite's α loop gives 3/4 of its pitch stiffness
-    d = kites["ap2_2017_fitted"][0].handling()
+    d = kites["ap2"][0].handling()
     assert flown_half["pitch stiffness"] < -4 * d.pitch_stiffness
 
 
 def test_the_alpha_feed_forward_follows_the_trim_slope(kites):
     """The feed-forward is a fraction of the kite's trim slope (elevator per α along trimmed
     glides, -C_m,α / C_m,δe), the same fraction on both kites."""
-    (thesis, _), (fitted, gains) = kites["ap2"], kites["ap2_2017_fitted"]
+    (thesis, _), (fitted, gains) = kites["ap2_thesis"], kites["ap2"]
     fraction = TUNED.alpha_feedforward / thesis.handling().trim_slope
     assert gains.alpha_feedforward == pytest.approx(fraction * fitted.handling().trim_slope,
                                                     rel=1e-12)
@@ -80,7 +80,7 @@ def test_the_alpha_feed_forward_follows_the_trim_slope(kites):
 
 
 def test_an_aileron_twice_as_effective_halves_the_roll_gains_and_leaves_the_others():
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     wing = dataclasses.replace(kite.wing, control=dataclasses.replace(kite.wing.control,
                                                                       effectiveness=2.0))
     gains = gains_for_kite(TUNED, dataclasses.replace(kite, name="ap2_strong_aileron", wing=wing))
@@ -100,7 +100,7 @@ def test_an_aileron_twice_as_effective_halves_the_roll_gains_and_leaves_the_othe
 
 
 def test_an_aileron_half_as_effective_keeps_the_kites_own_limit():
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     wing = dataclasses.replace(kite.wing, control=dataclasses.replace(kite.wing.control,
                                                                       effectiveness=0.5))
     gains = gains_for_kite(TUNED, dataclasses.replace(kite, name="ap2_weak_aileron", wing=wing))
@@ -109,13 +109,13 @@ def test_an_aileron_half_as_effective_keeps_the_kites_own_limit():
 
 
 def test_the_tuning_kite_keeps_its_gains_to_the_bit():
-    assert gains_for_kite(TUNED, "ap2") is TUNED
-    assert gains_for_kite(TUNED, load_kite("ap2")) is TUNED
+    assert gains_for_kite(TUNED, "ap2_thesis") is TUNED
+    assert gains_for_kite(TUNED, load_kite("ap2_thesis")) is TUNED
     assert gains_for_kite(dataclasses.replace(TUNED, tuned_on=None), "sgs136").tuned_on is None
 
 
 def test_a_kite_with_a_reversed_control_is_refused():
-    fitted = kite_handling("ap2_2017_fitted")
+    fitted = kite_handling("ap2")
     reversed_rudder = dataclasses.replace(fitted, yaw_control=-fitted.yaw_control)
     with pytest.raises(ConfigError, match="kite mirrored: vt.control: its yaw_control"):
         reversed_rudder.check("mirrored")

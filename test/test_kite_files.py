@@ -14,7 +14,7 @@ KITES = config_dir() / "kites"
 AERO_ONLY = {"airfoil": "unspecified", "camber_pct": 0.0, "aspect_ratio": None, "aero_table": None}
 
 
-@pytest.mark.parametrize("name", ["ap2", "sgs136"])
+@pytest.mark.parametrize("name", ["ap2_thesis", "sgs136"])
 def test_yaml_and_thesis_text_carry_the_same_kite(name):
     from_yaml, from_text = load_kite(name), read_thesis_text(KITES / f"{name}.txt")
     assert from_text.mass_properties == from_yaml.mass_properties
@@ -26,21 +26,21 @@ def test_yaml_and_thesis_text_carry_the_same_kite(name):
 
 def test_thesis_aspect_ratios_follow_from_the_geometry():
     # The thesis' AR values (wing 9.91, HT 4.66, VT 1.91 = h^2/S) are the planform's own.
-    from_text = read_thesis_text(KITES / "ap2.txt")
+    from_text = read_thesis_text(KITES / "ap2_thesis.txt")
     for surface, wanted in (("wing", 9.91), ("ht", 4.66), ("vt", 1.91)):
         assert aspect_ratio(from_text, surface) == pytest.approx(wanted, abs=0.006)
-        assert aspect_ratio(load_kite("ap2"), surface) == wanted
+        assert aspect_ratio(load_kite("ap2_thesis"), surface) == wanted
 
 
 def test_sgs136_has_the_fuselage_of_table_6_1():
     fuselage = load_kite("sgs136").fuselage
     assert (fuselage.length, fuselage.max_diameter) == (6.278, 0.991)
     assert 3.4 * (fuselage.top_area + fuselage.side_area) / 2 == pytest.approx(10.149, abs=1e-3)
-    assert load_kite("ap2").fuselage is None
+    assert load_kite("ap2_thesis").fuselage is None
 
 
 def _write_variant(tmp_path, edit):
-    data = yaml.safe_load((KITES / "ap2.yaml").read_text())
+    data = yaml.safe_load((KITES / "ap2_thesis.yaml").read_text())
     edit(data)
     path = tmp_path / "variant.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -106,7 +106,7 @@ def test_yaml_syntax_error_names_the_line(tmp_path):
 
 
 def _text_variant(tmp_path, line_number, replacement):
-    lines = (KITES / "ap2.txt").read_text().splitlines()
+    lines = (KITES / "ap2_thesis.txt").read_text().splitlines()
     lines[line_number - 1] = replacement
     path = tmp_path / "variant.txt"
     path.write_text("\n".join(lines) + "\n")
@@ -114,7 +114,7 @@ def _text_variant(tmp_path, line_number, replacement):
 
 
 def test_thesis_text_bad_value_names_line_and_field(tmp_path):
-    lines = (KITES / "ap2.txt").read_text().splitlines()
+    lines = (KITES / "ap2_thesis.txt").read_text().splitlines()
     number = next(i for i, l in enumerate(lines, 1) if "#wing taper ratio" in l)
     path = _text_variant(tmp_path, number, "-0.667 #wing taper ratio")
     with pytest.raises(ConfigError) as info:
@@ -127,7 +127,7 @@ def test_thesis_text_bad_value_names_line_and_field(tmp_path):
 
 
 def test_thesis_text_too_short_names_the_first_missing_field(tmp_path):
-    lines = (KITES / "ap2.txt").read_text().splitlines()
+    lines = (KITES / "ap2_thesis.txt").read_text().splitlines()
     cut = next(i for i, l in enumerate(lines) if "#Control surface deflections" in l)
     path = tmp_path / "short.txt"
     path.write_text("\n".join(lines[:cut]) + "\n")
@@ -139,9 +139,9 @@ def test_thesis_text_too_short_names_the_first_missing_field(tmp_path):
 def test_unknown_kite_name_lists_the_known_ones():
     with pytest.raises(FileNotFoundError) as info:
         load_kite("ap3")
-    assert "ap2" in str(info.value) and "sgs136" in str(info.value)
+    assert "ap2_thesis" in str(info.value) and "sgs136" in str(info.value)
 
 
 def test_kite_loads_by_path_too():
     assert load_kite(str(KITES / "sgs136.yaml")) == load_kite("sgs136")
-    assert load_kite(Path(KITES / "ap2.txt")).mass_properties.mass == 33.01
+    assert load_kite(Path(KITES / "ap2_thesis.txt")).mass_properties.mass == 33.01

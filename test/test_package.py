@@ -61,7 +61,8 @@ def test_colcon_finds_the_executables_and_the_resource_marker():
 
 def test_config_directory_is_found_and_holds_both_kites():
     kites = config_dir() / "kites"
-    assert {"ap2.yaml", "sgs136.yaml", "ap2.txt", "sgs136.txt"} <= {p.name for p in kites.iterdir()}
+    shipped = {"ap2.yaml", "ap2_thesis.yaml", "ap2_thesis.txt", "sgs136.yaml", "sgs136.txt"}
+    assert shipped <= {p.name for p in kites.iterdir()}
 
 
 def _tracked_text_files():

@@ -9,7 +9,7 @@ from kite_sim_ros.sim.particle_cache import load_particle_model
 
 
 def test_second_load_comes_from_the_cache_with_the_same_masses(tmp_path):
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     first, cached_first = load_particle_model(kite, directory=tmp_path)
     second, cached_second = load_particle_model(kite, directory=tmp_path)
     assert (cached_first, cached_second) == (False, True)
@@ -17,7 +17,7 @@ def test_second_load_comes_from_the_cache_with_the_same_masses(tmp_path):
 
 
 def test_a_changed_definition_is_refitted(tmp_path):
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     load_particle_model(kite, directory=tmp_path)
     heavier = dataclasses.replace(kite, mass_properties=dataclasses.replace(
         kite.mass_properties, mass=40.0))
@@ -27,9 +27,9 @@ def test_a_changed_definition_is_refitted(tmp_path):
 
 
 def test_corrupt_cache_file_is_refitted_not_trusted(tmp_path):
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     reference, _ = load_particle_model(kite, directory=tmp_path)
-    (path,) = tmp_path.glob("particles-ap2-*.json")
+    (path,) = tmp_path.glob("particles-ap2_thesis-*.json")
     path.write_text('{"key": "')
     model, cached = load_particle_model(kite, directory=tmp_path)
     assert not cached
@@ -39,7 +39,7 @@ def test_corrupt_cache_file_is_refitted_not_trusted(tmp_path):
 def test_unwritable_cache_still_gives_a_model(tmp_path):
     blocked = tmp_path / "file-not-dir"
     blocked.write_text("")
-    model, cached = load_particle_model(load_kite("ap2"), directory=blocked / "sub")
+    model, cached = load_particle_model(load_kite("ap2_thesis"), directory=blocked / "sub")
     assert not cached and model.masses.sum() > 33.0
     assert os.path.isfile(blocked)
 
@@ -51,7 +51,7 @@ def test_the_cache_key_follows_the_mass_and_geometry_not_the_aerodynamics():
     from kite_sim_ros.model.kite import AeroCorrections
     from kite_sim_ros.model.mass import BasinHoppingSettings
     from kite_sim_ros.sim.particle_cache import definition_key
-    kite, fit = load_kite("ap2"), BasinHoppingSettings()
+    kite, fit = load_kite("ap2_thesis"), BasinHoppingSettings()
     aero = dataclasses.replace(
         kite, corrections=AeroCorrections(tail_downwash=1.0),
         ht=dataclasses.replace(kite.ht, incidence_deg=2.0, control=dataclasses.replace(

@@ -24,7 +24,7 @@ TABLE_5_4_MODEL = {"mass": 33.012, "Ixx": 37.727, "Iyy": 21.722, "Izz": 59.298, 
 
 @pytest.fixture(scope="module")
 def ap2():
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     return kite, build_particle_model(kite)
 
 

@@ -129,7 +129,7 @@ def test_any_bytes_as_a_scenario_load_or_name_the_file(tmp_path, raw):
 @pytest.fixture(scope="module")
 def simulator():
     from kite_sim_ros import Environment, Simulator
-    return Simulator("ap2", environment=Environment(v_ref=9.0))
+    return Simulator("ap2_thesis", environment=Environment(v_ref=9.0))
 
 
 angles = st.floats(-3.0, 3.0)                       # rad: far beyond the limits too

@@ -24,7 +24,8 @@ def test_importing_the_package_loads_no_numerics():
 
 def test_a_flight_through_the_public_names(tmp_path):
     from kite_sim_ros import BagRecorder, Environment, InitialState, Inputs, Simulator, read_flight
-    sim = Simulator("ap2", environment=Environment(v_ref=8.9), initial=InitialState(elevation_deg=60))
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=8.9),
+                    initial=InitialState(elevation_deg=60))
     with BagRecorder(tmp_path / "flight", topics=["odom"]) as bag:
         bag.write_observation(sim.observation)
         for _ in range(50):

@@ -80,7 +80,7 @@ def test_the_fixed_step_error_falls_at_order_five(omega2, damping):
 
 @pytest.fixture(scope="module")
 def flying():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     for _ in range(25):
         sim.step(DT)
     return sim
@@ -250,7 +250,7 @@ def test_the_layouts_are_inverse():
 # --- on the kite ------------------------------------------------------------------------------
 
 def fly(settings, seconds, command=lambda t: Inputs(), environment=CASE_1):
-    sim = Simulator("ap2", environment=environment, solver=settings)
+    sim = Simulator("ap2_thesis", environment=environment, solver=settings)
     return sim, [sim.step(DT, command(sim.time)) for _ in range(int(round(seconds / DT)))]
 
 
@@ -322,7 +322,7 @@ def test_a_slack_tether_is_flown_through():
 
 
 def test_a_step_floor_failure_is_reported_and_the_state_kept():
-    sim = Simulator("ap2", environment=CASE_1,
+    sim = Simulator("ap2_thesis", environment=CASE_1,
                     solver=SolverSettings(name="radau_iia", min_step=0.05, max_retries=2))
     before = sim.observation
     o = sim.step(DT)

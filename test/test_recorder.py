@@ -30,7 +30,8 @@ HERE = Path(__file__).resolve().parent
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory):
     """A short recorded flight: the observations and the bag."""
-    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0),
+                    solver=SolverSettings(name="radau5ode"))
     folder = tmp_path_factory.mktemp("bags") / "flight"
     observations = [sim.observation]
     with BagRecorder(folder) as recorder:

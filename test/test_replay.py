@@ -23,7 +23,8 @@ DOMAIN = 40 + os.getpid() % 50          # a domain of its own, so parallel runs 
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
-    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0),
+                    solver=SolverSettings(name="radau5ode"))
     folder = tmp_path_factory.mktemp("bags") / "replay"
     stamps = [0.0]
     with BagRecorder(folder) as recorder:

@@ -137,7 +137,7 @@ def test_kite_run_records_every_topic_and_its_summary_agrees(glide_run):
     # the bag says what flew (the figures' titles come from it)
     from kite_sim_ros.analysis.bag_data import read_flight
     info = read_flight(summary["bag"]).info
-    assert info["scenario"] == "case5_ap2_glide" and info["kite"] == "ap2"
+    assert info["scenario"] == "case5_ap2_glide" and info["kite"] == "ap2_thesis"
     assert info["wind"].startswith("wind ") and "m/s at" in info["wind"]
     assert bag["/odom"][-1][0] == pytest.approx(summary["sim_time"]) == pytest.approx(8.0)
     speeds = [m.data for _, m in bag["/telemetry/airspeed"][1:]]

@@ -34,10 +34,10 @@ def energy(sim, obs):
     return kinetic + potential + 0.5 * sim.model.link_stiffness * np.sum(stretch**2)
 
 
-TRIM_AIRSPEED = {"ap2": 22.0, "sgs136": 25.0}
+TRIM_AIRSPEED = {"ap2_thesis": 22.0, "sgs136": 25.0}
 
 
-def trimmed_glider(kite="ap2", airspeed=None, environment=STILL_AIR):
+def trimmed_glider(kite="ap2_thesis", airspeed=None, environment=STILL_AIR):
     """A simulator starting in a steady glide, and the elevator that holds it."""
     sim = Simulator(kite, environment=environment, tether=None,
                     initial=InitialState(position=(0.0, 0.0, 500.0),
@@ -48,7 +48,7 @@ def trimmed_glider(kite="ap2", airspeed=None, environment=STILL_AIR):
 # --- conservation ------------------------------------------------------------------------------
 
 def test_in_a_vacuum_without_damping_the_kite_falls_at_g_and_keeps_its_energy():
-    sim = Simulator("ap2", environment=Environment(rho_0=0.0), tether=None,
+    sim = Simulator("ap2_thesis", environment=Environment(rho_0=0.0), tether=None,
                     initial=InitialState(position=(0.0, 0.0, 1000.0), attitude_deg=(20.0, 10.0, 0.0),
                                          velocity=(5.0, -3.0, 2.0)),
                     link_damping=0.0, solver=SolverSettings(rtol=1e-8, atol_position=1e-8,
@@ -71,7 +71,7 @@ def test_in_a_vacuum_without_damping_the_kite_falls_at_g_and_keeps_its_energy():
 # --- symmetry ----------------------------------------------------------------------------------
 
 def test_symmetric_start_and_wind_stay_symmetric():
-    sim = Simulator("ap2")
+    sim = Simulator("ap2_thesis")
     history = run(sim, 5.0)
     scale = max(np.abs(o.particle_positions).max() for o in history)
     on_plane = [i for i in range(sim.n_particles) if i - (sim.n_particles - N_KITE) not in (2, 3)]
@@ -125,7 +125,8 @@ def test_positive_deflections_give_negative_rates(glider, surface, rate, name):
 @pytest.mark.parametrize("pitch_deg", [5.0, -15.0])
 def test_positive_angle_of_attack_lifts_upward(pitch_deg):
     # at rest, facing a level 20 m/s wind: the angle of attack is the pitch
-    sim = Simulator("ap2", environment=Environment(v_ref=20.0, profile="uniform"), tether=None,
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=20.0, profile="uniform"),
+                    tether=None,
                     initial=InitialState(position=(0.0, 0.0, 100.0), pitch_deg=pitch_deg))
     o = sim.observation
     assert o.angle_of_attack == pytest.approx(math.radians(pitch_deg), abs=1e-9)
@@ -167,7 +168,7 @@ def test_a_pitch_disturbance_decays(glider):
 
 # --- glide -------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("kite", ["ap2", "sgs136"])
+@pytest.mark.parametrize("kite", ["ap2_thesis", "sgs136"])
 def test_steady_glide_ratio_equals_lift_to_drag(kite):
     sim, elevator = trimmed_glider(kite, environment=Environment(v_ref=6.92, profile="uniform"))
     history = run(sim, 4.0, Inputs(elevator=elevator))
@@ -182,7 +183,7 @@ def test_steady_glide_ratio_equals_lift_to_drag(kite):
 
 @pytest.fixture(scope="module")
 def case_1():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     return sim, [sim.observation] + run(sim, 60.0)
 
 
@@ -216,7 +217,7 @@ def test_case_1_the_kite_stays_rigid(case_1):
 # --- winch -------------------------------------------------------------------------------------
 
 def test_a_reel_out_speed_set_point_is_tracked():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     history = run(sim, 6.0, Inputs(winch_speed=4.0))
     steady = history[-25:]
     force = np.mean([o.tether_force_ground for o in steady])
@@ -228,7 +229,7 @@ def test_a_reel_out_speed_set_point_is_tracked():
 
 
 def test_braked_winch_holds_the_tether():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     history = run(sim, 3.0, Inputs(winch_speed=0.0))
     assert all(o.braking for o in history)
     assert abs(history[-1].tether_length - 150.0) < 0.05
@@ -237,7 +238,7 @@ def test_braked_winch_holds_the_tether():
 def test_a_reel_in_command_beyond_the_drives_range_reels_in_at_its_limit():
     # unbounded, -50 m/s put the machine deep into field weakening, its torque collapsed and the
     # tether paid out at +20 m/s; clamped to the drive's 8 m/s it reels in
-    sim = Simulator("ap2", environment=Environment(v_ref=8.9))
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=8.9))
     history = run(sim, 6.0, Inputs(winch_speed=-50.0))
     assert all(o.reel_out_speed <= 1e-3 for o in history)
     assert history[-1].winch_set_speed == -sim.winch.max_reel_in_speed
@@ -248,7 +249,7 @@ def test_a_reel_in_command_beyond_the_drives_range_reels_in_at_its_limit():
 def test_an_unreachable_force_winds_up_nothing():
     # 3 s of a force no winch holds, then 500 N: the force mode's integral did not wind up
     # (unbounded, it paid the tether out at 20 m/s for 15 s); the set point stays in range
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     wound = run(sim, 3.0, Inputs(winch_speed=None, winch_force=1e308))
     assert max(o.winch_set_speed for o in wound) <= sim.winch.max_reel_out_speed
     after = run(sim, 5.0, Inputs(winch_speed=None, winch_force=500.0))
@@ -261,7 +262,7 @@ def test_an_unreachable_force_winds_up_nothing():
 # --- ground and bad input ------------------------------------------------------------------------
 
 def test_reaching_the_ground_is_a_crash_and_freezes_the_state():
-    sim = Simulator("ap2", environment=Environment(rho_0=0.0), tether=None,
+    sim = Simulator("ap2_thesis", environment=Environment(rho_0=0.0), tether=None,
                     initial=InitialState(position=(0.0, 0.0, 2.0)))
     history = run(sim, 1.0)
     crashed = [o for o in history if o.crashed]
@@ -272,7 +273,7 @@ def test_reaching_the_ground_is_a_crash_and_freezes_the_state():
 
 
 def test_bad_input_raises_and_the_simulator_stays_usable():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     with pytest.raises(ValueError, match="aileron"):
         sim.step(DT, Inputs(aileron=math.nan))
     with pytest.raises(ValueError, match="dt"):
@@ -286,25 +287,25 @@ def test_bad_input_raises_and_the_simulator_stays_usable():
 
 
 def test_a_deflection_beyond_the_limit_is_clamped_and_counted():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     o = sim.step(DT, Inputs(aileron=1.0, elevator=-0.1))
     assert o.deflections[0] == pytest.approx(math.radians(30.0))
     assert o.deflections[1] == pytest.approx(-0.1) and o.inputs_clamped == 1
 
 
 def test_a_kite_without_tables_is_refused():
-    kite = load_kite("ap2")
+    kite = load_kite("ap2_thesis")
     bare = dataclasses.replace(kite, ht=dataclasses.replace(kite.ht, aero_table=None))
     with pytest.raises(ConfigError, match="ht.aero_table"):
         Simulator(bare)
 
 
 def test_a_tether_force_set_point_is_held_by_reeling():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     history = run(sim, 20.0, Inputs(winch_speed=None, winch_force=1500.0))
     late = history[-500:]
     force = np.array([o.tether_force_ground for o in late])
-    braked = Simulator("ap2", environment=CASE_1)
+    braked = Simulator("ap2_thesis", environment=CASE_1)
     held = np.array([o.tether_force_ground for o in run(braked, 20.0)[-500:]])
     # the kite swings freely and the set point may change by only 4 m/s² a second, so the
     # force swings too; on average it sits at the set point, far below the braked winch's
@@ -316,7 +317,7 @@ def test_a_tether_force_set_point_is_held_by_reeling():
 def test_every_solver_flies_the_same_trajectory():
     runs = {}
     for name in SOLVERS:
-        sim = Simulator("ap2", environment=CASE_1, solver=SolverSettings(name=name))
+        sim = Simulator("ap2_thesis", environment=CASE_1, solver=SolverSettings(name=name))
         assert type(sim.stepper).__name__ == {"radau_iia": "RadauStepper"}.get(name, "AssimuloStepper")
         runs[name] = run(sim, 2.0)[-1]
     a, b, c = runs["radau5dae"], runs["radau5ode"], runs["radau_iia"]
@@ -330,7 +331,7 @@ def test_every_solver_flies_the_same_trajectory():
 @pytest.mark.parametrize("name", SOLVERS)
 def test_a_persistent_solver_failure_is_reported_not_raised(name):
     # the recovery of the Stepper base class, for each solver behind it
-    sim = Simulator("ap2", environment=CASE_1, solver=SolverSettings(name=name, maxsteps=1,
+    sim = Simulator("ap2_thesis", environment=CASE_1, solver=SolverSettings(name=name, maxsteps=1,
                                                                      max_retries=2))
     before = sim.observation
     o = sim.step(DT)
@@ -362,7 +363,7 @@ def test_the_actuator_rate_limit_binds_on_a_large_step_and_the_command_is_reache
 
 
 def test_the_simulators_surfaces_never_move_faster_than_their_rate_limit():
-    sim = Simulator("ap2", environment=CASE_1)
+    sim = Simulator("ap2_thesis", environment=CASE_1)
     rng = np.random.default_rng(7)
     deflections = [sim.step(DT, Inputs(aileron=0.0)).deflections]
     for _ in range(60):
@@ -378,7 +379,7 @@ def test_set_wind_turns_and_scales_the_profile_to_the_wind_at_a_height():
     """A replayed wind (validation): at the given height the wind is the given 3-D vector, below
     it the profile scaled to it (the tether's drag sees it slow towards the ground)."""
     from kite_sim_ros.model.dynamics import wind_velocity, wind_vector
-    sim = Simulator("ap2", environment=Environment(v_ref=8.0))
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=8.0))
     wind = np.array([9.0, -3.0, 0.8])
     sim.set_wind(wind, 150.0)
     out = np.zeros(3)
@@ -400,7 +401,7 @@ def test_a_loaded_structure_accelerates_as_one_rigid_body_with_its_pose_kept():
     from kite_sim_ros.model.dynamics import make_workspace, particle_forces
     from kite_sim_ros.sim.scenario import load_scenario
     scenario = load_scenario("case3_reelout")
-    sim = Simulator("ap2", environment=scenario.environment, tether=scenario.tether,
+    sim = Simulator("ap2_thesis", environment=scenario.environment, tether=scenario.tether,
                     initial=scenario.initial)
     before = sim.observation
     after = sim.settle_structure()

@@ -130,7 +130,11 @@ def test_a_sweep_on_a_local_cluster_gives_each_runs_kite_run_summary(local_sweep
     capsys.readouterr()
     rows = read_rows(local_sweep)
     assert len(rows) == 4 and {r["status"] for r in rows} == {"ok"}
-    assert all(r["cycles"] == 1 for r in rows)
+    assert all(r["cycles"] >= 1 for r in rows)
+    by_point = {(r["environment.v_ref"], r["autopilot.cycle.max_length"]): r["cycles"]
+                for r in rows}
+    for v_ref in {v for v, _ in by_point}:      # a shorter stroke: as many cycles or more
+        assert by_point[v_ref, 470.0] >= by_point[v_ref, 490.0]
     for row in rows:
         point = {"environment.v_ref": row["environment.v_ref"],
                  "autopilot.cycle.max_length": row["autopilot.cycle.max_length"]}

@@ -278,7 +278,7 @@ def test_the_derivative_filter_is_a_lagged_derivative():
 
 def fly_on_the_simulator(environment, seconds, **command):
     """The AP2 on 150 m of tether, unsteered, the WinchController choosing v_set at 50 Hz."""
-    sim, wc = Simulator("ap2", environment=environment), WinchController()
+    sim, wc = Simulator("ap2_thesis", environment=environment), WinchController()
     o, rows = sim.observation, []
     for _ in range(int(round(seconds / DT))):
         v_set = wc.step(o.tether_force_ground, o.reel_out_speed, **command)

@@ -1,6 +1,6 @@
 # Thesis §7.1 case 1: strong wind, tethered, not manoeuvring; the particle model's mass
 # properties under up to ~20x the kite's weight of lift. Winch braked.
-kite: ap2
+kite: ap2_thesis
 description: thesis case 1, v_ref 35 m/s, tethered, no manoeuvre (rigidity)
 duration: 60.0
 rate_hz: 50

@@ -1,7 +1,7 @@
 # Thesis §7.3.2 case 6: a stall by a slow pull-up. From a steady glide the elevator is pulled
 # (trailing edge up) over 25 s; the thesis saw the stall at about 17.5 deg of kite angle of
 # attack (21.5 deg at the wing with its 4 deg incidence) and about 8.5 m/s.
-kite: ap2
+kite: ap2_thesis
 description: thesis case 6, AP2 stall by a slow pull-up in free flight
 duration: 40.0
 rate_hz: 50

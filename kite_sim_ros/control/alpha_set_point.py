@@ -13,7 +13,10 @@ airspeed v̄ (filtered over `airspeed_time`) had it; the winch still sets the me
 A new phase never starts with less α than the last had: the force limiter's integral takes up
 the difference and winds it off as the new limits allow, rather than a step down in α that the
 tether force would follow at once (the change from the transition to the reel-in dropped the
-force to 175 N). A step up is what the start of the reel-out wants. `calc_output` is pure,
+force to 175 N). A step up is what the start of the reel-out wants, unless the phase limits
+how fast α rises (`alpha_rise_deg_s`): the calibrated AP2, depowered to −5° in its reel-in,
+pulled up to 8° within a second at the reel-out's start, high in the window and banked, and lost
+half its airspeed and then its tether's tension. `calc_output` is pure,
 `update` commits the step. The phase settings `p` are the autopilot's PhaseSettings (alpha_deg,
 alpha_min_deg, alpha_max_deg, force_alpha, lift_hold).
 """
@@ -58,6 +61,8 @@ class AlphaSetPoint:
                                                                       f_high))
         shift, integral = limiter.advance(p.force_alpha, force, f_low, f_high, dt, span)
         alpha = p.alpha_deg + shift
+        if p.alpha_rise_deg_s is not None and self.alpha_deg is not None:
+            alpha = min(alpha, self.alpha_deg + p.alpha_rise_deg_s * dt)
         slow, held = None, alpha
         if p.lift_hold.enabled:
             held_speed = airspeed if new_phase or self.slow_airspeed is None else self.slow_airspeed

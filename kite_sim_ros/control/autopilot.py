@@ -59,6 +59,8 @@ class PhaseSettings(Checked):
                                           "through bank and airspeed")
     alpha_min_deg: float = setting(-3.0, "the α set point's lower limit, deg", ge=-10.0, le=15.0)
     alpha_max_deg: float = setting(9.0, "the α set point's upper limit, deg", ge=-10.0, le=15.0)
+    alpha_rise_deg_s: float | None = setting(None, "the α set point rises at most this fast, "
+                                             "deg/s (none: it steps)", gt=0.0)
 
     def check(self) -> None:
         if not self.alpha_min_deg <= self.alpha_deg <= self.alpha_max_deg:
@@ -96,31 +98,38 @@ class AutopilotSettings(Checked):
                                      "thesis case 3)")
     # figures of eight around 27 deg elevation, +-30 deg azimuth; from the reel-in high in the
     # window the kite descends (the attractors at most 10 deg below it) instead of diving 30 deg
-    # into the pattern; turns at 40 deg of bank at most
+    # into the pattern; turns at 40 deg of bank at most. α rises at 3 deg/s at most: from the
+    # reel-in's -5 deg a step to 5 deg pulled the calibrated AP2 up, banked high in the window,
+    # to 14 deg within a second; it lost half its airspeed, then its tether's tension, and
+    # stalled (docs/validation.md, The pumping cycle against FC114)
     power: PhaseSettings = setting(PhaseSettings(
-        FigureEightSettings(max_bank_deg=40.0, max_descent_deg=10.0), force_alpha=POWER_FORCE_ALPHA),
+        FigureEightSettings(max_bank_deg=40.0, max_descent_deg=10.0), force_alpha=POWER_FORCE_ALPHA,
+        alpha_rise_deg_s=3.0),
         "reel-out: figures of eight in the power zone, the winch controller on v = k sqrt(F)")
     # the reel-in's f_low already: the force falls as the kite climbs, and the lower force
     # controller should reel in only once it is below the reel-in's limit
     transition: PhaseSettings = setting(PhaseSettings(
         FigureEightSettings(elevation_deg=50.0, azimuth_deg=25.0, turn_azimuth_deg=20.0),
-        alpha_deg=3.0, winch=WinchSetPoint(f_low=300.0), force_alpha=POWER_FORCE_ALPHA),
+        alpha_deg=3.0, winch=WinchSetPoint(f_low=200.0), force_alpha=POWER_FORCE_ALPHA),
         "out of the power zone: up towards the reel-in pattern")
     # depowered, high in the window: wide turns at 35 deg of bank at most (a 45 deg bank tilted
     # a third of the lift off the tether, and the pitch rate of a tight turn took more elevator
     # than the slow kite has; at 25 deg the lift's sideways part no longer always beat the
-    # weight's: the kite sank away). The winch at half the thesis' f_low (at 600 N the reel-in
-    # cost 20 % of the reel-out energy, at 300 N 13 %); while the force is still above it the
-    # speed controller reverses the drum towards 3 m/s of reel-in (docs/force_band.md, third
-    # round). α holds the force just under f_low both ways (at 0.97 f_low, 21 N above the
-    # band's bottom; at 0.95 every reel-in turn's dip left it), so the lower force controller
-    # reels in as fast as it may while the lift keeps the tether from slackening in the turns;
-    # with the winch at its limit, at f_low itself (limit_floor): the margin would only ask for
-    # a faster reel-in. α follows the bank and the airspeed (over 5 s): the lift hold.
+    # weight's: the kite sank away). The winch at a third of the thesis' f_low (on the thesis
+    # kite, at 600 N the reel-in cost 20 % of the reel-out energy, at 300 N 13 %; the calibrated
+    # kite at 200 N and -5 deg: 9 %, FC114's 8 %); while the force is still above it the speed
+    # controller reverses the drum towards 6 m/s of reel-in (docs/force_band.md, third round;
+    # at 3 m/s the calibrated kite's return took twice FC114's 23 s). α down to -5 deg (at the
+    # thesis kite's -3 the calibrated kite, with more lift at the same α, held 400-1100 N).
+    # α holds the force just under f_low both ways (on the thesis kite at 0.97 f_low, 21 N
+    # above the band's bottom; at 0.95 every reel-in turn's dip left it), so the lower force
+    # controller reels in as fast as it may while the lift keeps the tether from slackening in
+    # the turns; with the winch at its limit, at f_low itself (limit_floor): the margin would
+    # only ask for a faster reel-in. α follows the bank and the airspeed (over 5 s): the lift hold.
     reel_in: PhaseSettings = setting(PhaseSettings(
         FigureEightSettings(elevation_deg=60.0, azimuth_deg=30.0, turn_azimuth_deg=20.0,
                             max_bank_deg=35.0),
-        alpha_deg=0.0, winch=WinchSetPoint(f_low=300.0, v_set_in=-3.0),
+        alpha_deg=0.0, alpha_min_deg=-5.0, winch=WinchSetPoint(f_low=200.0, v_set_in=-6.0),
         lift_hold=LiftHoldSettings(enabled=True),
         force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.97, hold_floor=True, max_error=0.3,
                                     limit_floor=1.0)),
@@ -130,8 +139,9 @@ class AutopilotSettings(Checked):
         alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0)),
         "a holding pattern with the drum held")
     cycle: CycleSettings = setting(CycleSettings(), "the pumping cycle")
-    winch_control: WinchControlParameters = setting(WinchControlParameters(), "the winch "
-                                                    "controller it runs")
+    # reel-in up to 8 m/s (the thesis' winch: 5): FC114 reeled its 155 m in within 23 s
+    winch_control: WinchControlParameters = setting(WinchControlParameters(v_ri_max=8.0),
+                                                    "the winch controller it runs")
     zero_lift_alpha_deg: float = setting(-8.4, "the kite's α of zero lift, deg, for the lift "
                                          "hold (the AP2: the wing's -4.4 less its 4 incidence)",
                                          ge=-20.0, le=0.0)

@@ -117,8 +117,8 @@ class FlightPathGains(Checked):
     # the gains above are the thesis AP2's; another kite gets them carried to its own control
     # and stability derivatives (control/handling.py), so that they ask the air for the same
     # moments
-    tuned_on: str | None = setting("ap2", "the kite these gains were tuned on (a name or path): "
-                                   "flying another, they are scaled to its handling "
+    tuned_on: str | None = setting("ap2_thesis", "the kite these gains were tuned on (a name "
+                                   "or path): flying another, they are scaled to its handling "
                                    "(control/handling.py); none: used as they are")
 
 

@@ -1,8 +1,8 @@
 """The inner loops' gains carried from the kite they were tuned on to the kite that flies.
 
-The flight path controller (flight_path.py) was tuned on the thesis' AP2. Its gains are
-deflections per unit of error, and what a deflection does is the kite's: the calibrated 2017
-AP2 (ap2_2017_fitted) rolls twice as hard per degree of aileron as the thesis' (its fitted
+The flight path controller (flight_path.py) was tuned on the thesis' AP2 (ap2_thesis). Its
+gains are deflections per unit of error, and what a deflection does is the kite's: the
+calibrated 2017 AP2 (ap2) rolls twice as hard per degree of aileron as the thesis' (its fitted
 aileron effectiveness), its fin holds the nose into the wind with 80 % of the thesis kite's
 C_n,β and its tail resists α with a third of its C_m,α. Flown with the thesis kite's gains it
 crashed in its second pumping cycle at two of three winds (docs/validation.md); the constants
