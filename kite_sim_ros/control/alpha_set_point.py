@@ -15,8 +15,8 @@ the difference and winds it off as the new limits allow, rather than a step down
 tether force would follow at once (the change from the transition to the reel-in dropped the
 force to 175 N). A step up is what the start of the reel-out wants, unless the phase limits
 how fast α rises (`alpha_rise_deg_s`): the calibrated AP2, depowered to −5° in its reel-in,
-pulled up to 8° within a second at the reel-out's start, high in the window and banked, and lost
-half its airspeed and then its tether's tension. `calc_output` is pure,
+met the reel-out's step high in the window and banked, pulled up to 14° of α within two
+seconds, and lost half its airspeed and then its tether's tension. `calc_output` is pure,
 `update` commits the step. The phase settings `p` are the autopilot's PhaseSettings (alpha_deg,
 alpha_min_deg, alpha_max_deg, force_alpha, lift_hold).
 """

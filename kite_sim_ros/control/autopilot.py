@@ -99,9 +99,9 @@ class AutopilotSettings(Checked):
     # figures of eight around 27 deg elevation, +-30 deg azimuth; from the reel-in high in the
     # window the kite descends (the attractors at most 10 deg below it) instead of diving 30 deg
     # into the pattern; turns at 40 deg of bank at most. α rises at 3 deg/s at most: from the
-    # reel-in's -5 deg a step to 5 deg pulled the calibrated AP2 up, banked high in the window,
-    # to 14 deg within a second; it lost half its airspeed, then its tether's tension, and
-    # stalled (docs/validation.md, The pumping cycle against FC114)
+    # reel-in's -5 deg the reel-out's step pulled the calibrated AP2, banked high in the window,
+    # up to 14 deg of α within two seconds; it lost half its airspeed, then its tether's
+    # tension, and stalled (docs/validation.md, The pumping cycle against FC114)
     power: PhaseSettings = setting(PhaseSettings(
         FigureEightSettings(max_bank_deg=40.0, max_descent_deg=10.0), force_alpha=POWER_FORCE_ALPHA,
         alpha_rise_deg_s=3.0),
