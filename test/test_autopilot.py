@@ -255,27 +255,13 @@ def test_the_shipped_autopilot_is_the_settings_defaults_and_a_file_overrides_key
 
 # --- flown on the simulator ---------------------------------------------------------------------
 
-# the thesis' kite in the pumping cycles on the tether and the reel-in it was tuned with (before
-# the calibrated AP2 became the default: the thesis' 4 mm tether, f_low 300 N in the transition
-# and the reel-in, reel-in towards 3 m/s at α down to -3 deg, α stepping up at the reel-out)
-THESIS_PUMPING = {
-    "kite": "ap2_thesis",
-    "tether": {"diameter": 0.004, "drag_coefficient": 0.958, "density": 724.0,
-               "unit_stiffness": 614600.0, "unit_damping": 473.0},
-    "autopilot": {"power": {"alpha_rise_deg_s": None},
-                  "transition": {"winch": {"f_low": 300.0}},
-                  "reel_in": {"alpha_min_deg": -3.0, "winch": {"f_low": 300.0, "v_set_in": -3.0}},
-                  "winch_control": {"v_ri_max": 5.0}}}
-VARIANTS = {"thesis kite": {"kite": "ap2_thesis"}, "thesis pumping": THESIS_PUMPING}
-
-
 @functools.lru_cache(maxsize=None)
-def _flight(name, duration=None, variant=None):
-    """A scenario flown once per test session (the tests only read the summary); `variant`:
-    with the overrides VARIANTS names."""
+def _flight(name, duration=None, kite=None):
+    """A scenario flown once per test session (the tests only read the summary); `kite`: flown
+    with another kite than the scenario's."""
     from kite_sim_ros.sim.runner import run_scenario
     from kite_sim_ros.sim.scenario import load_scenario
-    scenario = load_scenario(name, VARIANTS[variant] if variant else None)
+    scenario = load_scenario(name, {"kite": kite} if kite else None)
     return run_scenario(scenario, out=None, duration=duration)
 
 
@@ -284,7 +270,7 @@ def test_thesis_reel_out_cases_fly_figures_of_eight_at_the_thesis_power(case, th
     """The thesis' kite at the thesis' power; the calibrated AP2 (the scenarios' kite) flies the
     same figures of eight and makes less: its glide ratio is half the thesis kite's or less at
     the reel-out's airspeeds (docs/validation.md, trimmed glides)."""
-    thesis, calibrated = _flight(case, variant="thesis kite"), _flight(case)
+    thesis, calibrated = _flight(case, kite="ap2_thesis"), _flight(case)
     for s in (thesis, calibrated):
         assert s["sim_time"] >= 60.0 and not s["crashed"] and s["solver_failures"] == 0
         assert s["figures_of_eight"] >= 3
@@ -351,10 +337,10 @@ def test_the_2017_kite_flies_the_pumping_cycles_on_the_gains_carried_to_it():
     assert max(-s["beta_min_deg"], s["beta_max_deg"]) < 20.0
 
 
-def _band(phase, variant=None):
+def _band(phase, scenario="pumping_cycles"):
     """[f_low − 10 %, f_high + 10 %] of a phase, from the scenario's autopilot settings."""
     from kite_sim_ros.sim.scenario import load_scenario
-    settings = load_scenario("pumping_cycles", VARIANTS[variant] if variant else None).autopilot
+    settings = load_scenario(scenario).autopilot
     w, c = getattr(settings, phase).winch, settings.winch_control
     f_low = w.f_low if w.f_low is not None else c.f_low
     f_high = w.f_high if w.f_high is not None else c.f_high
@@ -362,17 +348,18 @@ def _band(phase, variant=None):
 
 
 def test_the_tether_force_stays_in_its_band_while_the_force_controllers_are_active():
-    """docs/force_band.md: met by the thesis' kite on its settings since the third round (the
-    reel-in reverses the drum on a speed while the force is high, and alpha holds f_low itself
-    while the winch is at its limit). The calibrated AP2 on its faster, deeper reel-in leaves
+    """docs/force_band.md: met by the thesis' kite on its own tether and reel-in
+    (pumping_cycles_thesis) since the third round (the reel-in reverses the drum on a speed
+    while the force is high, and alpha holds f_low itself while the winch is at its limit).
+    The calibrated AP2 on its faster, deeper reel-in leaves
     the band for 2-5 s of each cycle's ~52 s force-controlled (at the reel-out's start, down to
     210 N, in the reel-in's turns, and up to 2.9 kN in the reel-out's: 92.6 % inside over
     650 s): the 98 % of issue 20 are not met yet."""
-    cycles = _flight("pumping_cycles", variant="thesis pumping")["pumping_cycles"]
+    cycles = _flight("pumping_cycles_thesis")["pumping_cycles"]
     assert len(cycles) >= 5
     for c in cycles:
         for phase in CYCLE_PHASES:
-            low, high = _band(phase, "thesis pumping")
+            low, high = _band(phase, "pumping_cycles_thesis")
             # the statistics hold each step to the limits in use then (rising to a new phase's
             # at the autopilot's force_limit_rate); the phase's own limits bound them
             assert c[f"time_outside_band_{phase}"] == 0.0, phase

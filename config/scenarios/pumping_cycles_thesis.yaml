@@ -1,0 +1,19 @@
+# The pumping cycles as the thesis' AP2 flew them before the calibrated AP2 became the default
+# (docs/force_band.md, docs/power_curve.md): the same wind, stroke and start as pumping_cycles,
+# on the thesis' 4 mm tether and the reel-in the autopilot was tuned with on that kite (f_low
+# 300 N in the transition and the reel-in, reel-in towards 3 m/s at α down to -3 deg on the
+# thesis' 5 m/s winch, α stepping up at the reel-out's start).
+kite: ap2_thesis
+description: the thesis' AP2 pumping on its own tether and reel-in, v_ref 9.3 m/s
+duration: 650.0
+rate_hz: 50
+environment: {v_ref: 9.3, z_ref: 6.0, profile: fitted}
+tether: {segments: 6, diameter: 0.004, length: 330.0}
+initial: {elevation_deg: 27.0, azimuth_deg: 0.0, course_deg: 90.0, speed: 25.0, angle_of_attack_deg: 5.0}
+autopilot:
+  cycle: {enabled: true, min_length: 330.0, max_length: 490.0}
+  power: {alpha_rise_deg_s: null}
+  transition: {winch: {f_low: 300.0}}
+  reel_in: {alpha_min_deg: -3.0, winch: {f_low: 300.0, v_set_in: -3.0}}
+  winch_control: {v_ri_max: 5.0}
+record: all
