@@ -4,8 +4,8 @@
     python scripts/benchmark.py [--repeat N] [SECTION ...]
     python scripts/benchmark.py batch --kites N --json
 
-Sections: particles (basin-hopping fit cold versus cached load); solvers (per solver, AP2 with
-6 tether segments over 60 s of thesis case 1 and of a manoeuvre: wall time per 20 ms step, work
+Sections: particles (basin-hopping fit cold versus cached load); solvers (per solver, the thesis
+AP2 with 6 tether segments over 60 s of thesis case 1 and of a manoeuvre: wall time per 20 ms step, work
 per step, deviation from an rtol 1e-8 reference; then radau_iia's cost for 6..48 segments);
 recording (what writing every topic to an MCAP bag adds to a step); loop (what a user runs:
 kite_run's flight of case 1 recording odom, the winch and the power, and of the pumping cycles
@@ -63,6 +63,10 @@ def _manoeuvre(t: float) -> Inputs:
 
 
 FLIGHTS = (("case 1", lambda t: Inputs()), ("manoeuvre", _manoeuvre))
+# the thesis' AP2 flies thesis case 1 (scenario case1_rigidity) and the manoeuvre, as when issue
+# 19's figures were measured; the calibrated AP2 rolls twice as hard per degree of aileron and
+# the manoeuvre's reversals put it into the ground within 8.5 s
+KITE = "ap2_thesis"
 TIGHT = dict(rtol=1e-8, atol_position=1e-8, atol_velocity=1e-8)
 WING_TIP = 2          # m2, the right wing's particle
 
@@ -70,13 +74,15 @@ WING_TIP = 2          # m2, the right wing's particle
 def _fly(settings: SolverSettings, command, seconds: float, dt: float, segments: int = 6):
     """Fly from the start; per step the solver's and the whole step's wall time, the work, the
     kite cg and the wing-tip particle."""
-    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=settings,
+    sim = Simulator(KITE, environment=Environment(v_ref=35.0), solver=settings,
                     tether=TetherParameters(segments=segments))
     rows = []
     for _ in range(int(round(seconds / dt))):
         t0 = time.perf_counter()
         o = sim.step(dt, command(sim.time))
         wall = time.perf_counter() - t0
+        if sim.frozen:          # a frozen kite repeats its last step's statistics
+            raise RuntimeError(f"{KITE} crashed or failed at {sim.time:.2f} s: nothing to time")
         s = o.solver
         rows.append((s.wall_time, wall, s.residual_evaluations, s.jacobians, s.factorisations,
                      s.steps, s.retries, s.failed, *o.cg_position, *o.kite_positions[WING_TIP]))
@@ -88,10 +94,10 @@ def _deviation(run, reference, columns):
 
 
 def bench_solvers(repeat: int, seconds: float = 60.0, dt: float = 0.02) -> None:
-    print(f"Solvers: AP2, 6 tether segments, v_ref 35 m/s (thesis case 1), {seconds:g} s at "
+    print(f"Solvers: {KITE}, 6 tether segments, v_ref 35 m/s (thesis case 1), {seconds:g} s at "
           f"{1 / dt:g} Hz from the start; every solver with its default tolerances")
     for name in SOLVERS:                      # compile and warm the caches outside the timing
-        Simulator("ap2", solver=SolverSettings(name=name)).step(dt)
+        Simulator(KITE, solver=SolverSettings(name=name)).step(dt)
     references, cg, tip = {}, slice(8, 11), slice(11, 14)
     for flight, command in FLIGHTS:
         references[flight] = _fly(SolverSettings(name="radau_iia", **TIGHT), command, seconds, dt)
@@ -132,7 +138,7 @@ def bench_scaling(dt: float = 0.02, seconds: float = 10.0) -> None:
           f"{'LU/st':>7}{'jac ms':>8}{'LU ms':>7}")
     costs = []
     for n in (6, 12, 24, 48):
-        Simulator("ap2", tether=TetherParameters(segments=n)).step(dt)       # warm
+        Simulator(KITE, tether=TetherParameters(segments=n)).step(dt)       # warm
         run = _fly(SolverSettings(name="radau_iia"), FLIGHTS[0][1], seconds, dt, segments=n)
         jac_ms, lu_ms = _jacobian_and_factorisation_ms(n)
         mean = run[:, 0].mean() * 1000.0
@@ -156,7 +162,7 @@ def _jacobian_and_factorisation_ms(segments: int, repeat: int = 50):
     def jacobian(problem, x, v, jx, jv):
         acceleration_jacobian(problem, x, v, jx, jv)
 
-    sim = Simulator("ap2", environment=Environment(v_ref=35.0),
+    sim = Simulator(KITE, environment=Environment(v_ref=35.0),
                     tether=TetherParameters(segments=segments))
     for _ in range(25):
         sim.step(0.02)
@@ -180,7 +186,8 @@ def _time_compiled(call, repeat):
 def bench_recording(repeat: int, steps: int = 500, dt: float = 0.02) -> None:
     from kite_sim_ros.io.messages import TOPIC_TYPES, observation_messages
     from kite_sim_ros.io.recorder import BagRecorder
-    sim = Simulator("ap2", environment=Environment(v_ref=35.0), solver=SolverSettings(name="radau5ode"))
+    sim = Simulator(KITE, environment=Environment(v_ref=35.0),
+                    solver=SolverSettings(name="radau5ode"))
     observations = [sim.step(dt) for _ in range(steps)]
     with tempfile.TemporaryDirectory() as tmp:
         recorder = BagRecorder(Path(tmp) / "bench")
@@ -209,7 +216,7 @@ def bench_loop(repeat: int, seconds: float = 60.0) -> None:
     from kite_sim_ros.sim.runner import run_scenario
     from kite_sim_ros.sim.scenario import load_scenario
     flights = (("case1_rigidity", ("odom", "winch/state", "power")), ("pumping_cycles", "none"))
-    Simulator("ap2").step(0.02)                 # compile or load outside the timing
+    Simulator(KITE).step(0.02)                 # compile or load outside the timing
     print(f"The loop: kite_run's flight, {seconds:g} s simulated, radau_iia; RTF = simulated / wall "
           f"time of the flight (the compile or cache load before it excluded)")
     print(f"{'scenario':<16}{'recording':<28}{'RTF':>7}{'ms/sim s':>10}{'solver RTF':>12}"
@@ -241,7 +248,7 @@ def bench_loop(repeat: int, seconds: float = 60.0) -> None:
 
 
 def _case1(n: int) -> list:
-    return [Simulator("ap2", environment=Environment(v_ref=35.0)) for _ in range(n)]
+    return [Simulator(KITE, environment=Environment(v_ref=35.0)) for _ in range(n)]
 
 
 def _batch_rates(kites: int, threads: int | None, warm: float = 10.0, seconds: float = 4.0,
@@ -269,15 +276,15 @@ def _batch_rates(kites: int, threads: int | None, warm: float = 10.0, seconds: f
 
 
 def bench_batch(repeat: int, kites: int | None = None, as_json: bool = False) -> None:
-    Simulator("ap2").step(0.02)                 # compile or load outside the timing
+    Simulator(KITE).step(0.02)                 # compile or load outside the timing
     if as_json:
         rate, single = _batch_rates(kites, None)
         print(json.dumps({"kites": kites, "kite_steps_per_s": rate,
                           "single_kite_steps_per_s": single}))
         return
     cores = os.cpu_count() or 1
-    print(f"Batch: N AP2 kites of case 1 (6 segments, v_ref 35 m/s), 20 ms steps, 4 s after 10 s "
-          f"of launch; {cores} cores; the state rows only (no Observation objects)")
+    print(f"Batch: N {KITE} kites of case 1 (6 segments, v_ref 35 m/s), 20 ms steps, 4 s "
+          f"after 10 s of launch; {cores} cores; the state rows only (no Observation objects)")
     print(f"{'kites':>6}{'threads':>8}{'kite-steps/s':>14}{'single':>9}{'x single':>10}"
           f"{'per core':>10}{'ms/sim s':>10}")
     for n in (kites,) if kites else (1, 8, 64):

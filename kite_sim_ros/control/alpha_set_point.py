@@ -50,10 +50,18 @@ class AlphaSetPoint:
     def _span(p) -> tuple[float, float]:
         return p.alpha_min_deg - p.alpha_deg, p.alpha_max_deg - p.alpha_deg
 
-    def advance(self, p, force, airspeed, bank, f_low, f_high, dt, new_phase=False):
+    def advance(self, p, force, airspeed, bank, f_low, f_high, dt, new_phase=False,
+                floor_deg=None):
         """This step's α set point (rad) and the next state (pure); `new_phase`: the first
-        step of another phase."""
+        step of another phase; `floor_deg`: the least α the set point may be (the lift a turn
+        needs, control/turn_lift.py; it yields only to alpha_max_deg)."""
         span = self._span(p)
+        held_speed = airspeed if new_phase or self.slow_airspeed is None else self.slow_airspeed
+        gain = self._lift_gain(p, held_speed, airspeed, bank)
+        a0 = self.zero_lift_alpha_deg
+        floor = -math.inf if floor_deg is None else a0 + (floor_deg - a0) / gain   # before the hold
+        # the force limiter winds no further down than the floor lets α go
+        span = (min(max(span[0], floor - p.alpha_deg), span[1]), span[1])
         limiter = self.limiter
         if new_phase and self.alpha_deg is not None:      # no less α than the last phase's
             wanted = saturate(self.alpha_deg - p.alpha_deg, 0.0, max(span[1], 0.0))
@@ -63,14 +71,20 @@ class AlphaSetPoint:
         alpha = p.alpha_deg + shift
         if p.alpha_rise_deg_s is not None and self.alpha_deg is not None:
             alpha = min(alpha, self.alpha_deg + p.alpha_rise_deg_s * dt)
-        slow, held = None, alpha
+        alpha = max(alpha, floor)
+        held, slow = alpha, None
         if p.lift_hold.enabled:
-            held_speed = airspeed if new_phase or self.slow_airspeed is None else self.slow_airspeed
-            gain = (held_speed / max(airspeed, 1.0)) ** 2 / max(math.cos(bank), MIN_BANK_COSINE)
-            a0 = self.zero_lift_alpha_deg
-            held = a0 + (alpha - a0) * min(gain, p.lift_hold.max_gain)
+            held = a0 + (alpha - a0) * gain
             slow = low_pass(held_speed, airspeed, dt, p.lift_hold.airspeed_time)
         return math.radians(saturate(held, p.alpha_min_deg, p.alpha_max_deg)), (integral, slow, alpha)
+
+    @staticmethod
+    def _lift_gain(p, held_speed, airspeed, bank) -> float:
+        """The lift hold's gain on α − α_0 (1 without the hold)."""
+        if not p.lift_hold.enabled:
+            return 1.0
+        gain = (held_speed / max(airspeed, 1.0)) ** 2 / max(math.cos(bank), MIN_BANK_COSINE)
+        return min(gain, p.lift_hold.max_gain)
 
     def commit(self, next_state: tuple) -> None:
         integral, self.slow_airspeed, self.alpha_deg = next_state

@@ -13,11 +13,12 @@ from dataclasses import dataclass, replace
 from ..model.fields import Checked, SettingError, setting
 from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .commands import Inputs
-from .figure_eight import FigureEightPlanner, FigureEightSettings
+from .figure_eight import FigureEightPlanner, FigureEightSettings, Guidance
 from .flight_path import FlightPathController, FlightPathGains
 from .force_alpha import ForceAlphaGains
 from .handling import gains_for_kite
 from .kite_state import KiteState
+from .turn_lift import kite_lift, turn_lift_floor_deg
 from .winch_controller import WinchControlParameters, WinchController, WinchMode, WinchStep
 
 PHASES = ("park", "power", "transition", "reel_in")
@@ -61,6 +62,10 @@ class PhaseSettings(Checked):
     alpha_max_deg: float = setting(9.0, "the α set point's upper limit, deg", ge=-10.0, le=15.0)
     alpha_rise_deg_s: float | None = setting(None, "the α set point rises at most this fast, "
                                              "deg/s (none: it steps)", gt=0.0)
+    turn_lift_margin: float | None = setting(None, "α keeps this times the lift that turns "
+                                             "the kite up at the pattern's largest bank against "
+                                             "its weight (control/turn_lift.py; none: no floor)",
+                                             ge=1.0)
 
     def check(self) -> None:
         if not self.alpha_min_deg <= self.alpha_deg <= self.alpha_max_deg:
@@ -130,7 +135,7 @@ class AutopilotSettings(Checked):
         FigureEightSettings(elevation_deg=60.0, azimuth_deg=30.0, turn_azimuth_deg=20.0,
                             max_bank_deg=35.0),
         alpha_deg=0.0, alpha_min_deg=-5.0, winch=WinchSetPoint(f_low=200.0, v_set_in=-6.0),
-        lift_hold=LiftHoldSettings(enabled=True),
+        lift_hold=LiftHoldSettings(enabled=True), turn_lift_margin=1.3,
         force_alpha=ForceAlphaGains(kp=5.0, ki=20.0, floor=0.97, hold_floor=True, max_error=0.3,
                                     limit_floor=1.0)),
         "depowered, high in the window; the lower force controller reels in")
@@ -190,8 +195,12 @@ class AutopilotStep:
 class Autopilot:
     def __init__(self, settings: AutopilotSettings = AutopilotSettings(), kite=None):
         """`kite` (a name, path or KiteDefinition): the kite it flies, to which the inner loops'
-        gains are carried from the kite they were tuned on (control/handling.py); none: the
-        gains as they are."""
+        gains are carried from the kite they were tuned on (control/handling.py) and whose mass
+        and lift set the turns' α floor (control/turn_lift.py); none: the gains as they are,
+        and no floor."""
+        self.kite = kite
+        uses_floor = any(getattr(settings, phase).turn_lift_margin is not None for phase in PHASES)
+        self.lift = kite_lift(kite) if kite is not None and uses_floor else None
         settings = replace(settings, gains=gains_for_kite(settings.gains, kite))
         self.settings = settings
         self.flight = FlightPathController(settings.gains)
@@ -252,6 +261,18 @@ class Autopilot:
             return replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
         return p
 
+    def _turn_lift_floor(self, settings: PhaseSettings, state: KiteState,
+                         guidance: Guidance) -> float | None:
+        """The phase's α floor (deg) for the lift its turns need; none without a margin."""
+        if settings.turn_lift_margin is None or self.lift is None:
+            return None
+        max_bank = (guidance.max_bank if guidance.max_bank is not None
+                    else self.settings.gains.course.limit)
+        return turn_lift_floor_deg(self.lift, margin=settings.turn_lift_margin,
+                                   elevation=state.elevation, airspeed=state.airspeed,
+                                   height=float(state.position[2]), max_bank=max_bank,
+                                   zero_lift_alpha_deg=self.settings.zero_lift_alpha_deg)
+
     def _winch_controller(self, state: KiteState, dt: float) -> WinchController:
         """The winch controller, starting bumplessly from the drum's speed when it takes over,
         at the control step of that moment."""
@@ -272,7 +293,7 @@ class Autopilot:
         limits = self._next_limits(settings, dt)
         alpha_set, alpha_next = self.alpha.advance(
             self._alpha_settings(phase), state.tether_force, state.airspeed, state.bank,
-            *limits, dt, new_phase)
+            *limits, dt, new_phase, self._turn_lift_floor(settings, state, guidance))
         deflections, flight_next = self.flight.advance(state, guidance.course, alpha_set, dt,
                                                        guidance.turn, guidance.max_bank)
         w = settings.winch

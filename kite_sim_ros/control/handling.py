@@ -112,19 +112,26 @@ def scaled_gains(gains: FlightPathGains, kite: Handling, tuned: Handling) -> Fli
 
 
 @lru_cache(maxsize=16)
-def kite_handling(kite) -> Handling:
-    """A kite's Handling (a name, path or KiteDefinition), from its derivatives in a trimmed
-    glide (validation/derivatives.py; about 0.1 s once the model is compiled)."""
+def trimmed_glide(kite):
+    """A kite (a name, path or KiteDefinition) trimmed in a glide at HANDLING_AIRSPEED, the
+    autopilot's model of it (validation/derivatives.py; about 0.1 s once the model is compiled)."""
     from ..sim.initial_state import InitialStateError
     from ..validation.derivatives import Derivatives, HANDLING_AIRSPEED
     name = kite if isinstance(kite, str) else kite.name
     try:
-        handling = Derivatives(kite, HANDLING_AIRSPEED).handling()
+        return Derivatives(kite, HANDLING_AIRSPEED)
     except InitialStateError as e:
-        raise InitialStateError(f"carrying the autopilot's gains to kite {name} (its derivatives "
-                                f"in a trimmed glide at {HANDLING_AIRSPEED:g} m/s): {e}; "
+        raise InitialStateError(f"the autopilot's model of kite {name} (its derivatives in a "
+                                f"trimmed glide at {HANDLING_AIRSPEED:g} m/s): {e}; "
                                 "autopilot.gains.tuned_on: null flies the gains as they "
-                                "are") from e
+                                "are, and turn_lift_margin: null in every phase without "
+                                "the lift floor") from e
+
+
+def kite_handling(kite) -> Handling:
+    """A kite's Handling (a name, path or KiteDefinition), from its trimmed glide's derivatives."""
+    name = kite if isinstance(kite, str) else kite.name
+    handling = trimmed_glide(kite).handling()
     handling.check(name)
     return handling
 

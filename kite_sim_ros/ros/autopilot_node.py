@@ -128,7 +128,7 @@ class KiteAutopilotNode(Node):
             self.commands.republish(self.last_answer)   # asked again (lockstep): the same answer
             return
         if self.last_time is not None and state.time < self.last_time:
-            self.autopilot = Autopilot(self.autopilot.settings)   # kite_sim was reset: so are we
+            self.autopilot = Autopilot(self.autopilot.settings, kite=self.autopilot.kite)  # reset
             self.last_time = None
         # the step of the messages; before the second one, the node's nominal rate
         dt = (state.time - self.last_time) if self.last_time is not None else 1.0 / self.rate_hz

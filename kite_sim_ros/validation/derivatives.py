@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..model.atmosphere import Environment, air_density
-from ..model.dynamics import (IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_INPUTS, make_workspace,
+from ..model.dynamics import (GRAVITY, IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_INPUTS, make_workspace,
                               particle_forces)
 from ..sim.initial_state import InitialState, pack_state
 from ..sim.simulator import Simulator
@@ -50,6 +50,26 @@ class Derivatives:
         """The air's moment about the cg in body axes (N m) with the air velocity turned by
         alpha about y_b and beta about z_b, the body rates (rad/s) and the deflections added
         to the trim (rad)."""
+        positions, forces, masses, _ = self._particle_forces(alpha, beta, rates, deflections)
+        cg = masses @ positions / np.sum(masses)
+        return self.attitude.T @ np.sum(np.cross(positions - cg, forces), axis=0)
+
+    def lift(self, alpha=0.0) -> float:
+        """The air's force across the air velocity turned by alpha, in the plane of symmetry
+        (N, > 0 up): the whole kite's lift, every surface's part in it."""
+        _, forces, masses, velocity = self._particle_forces(alpha, 0.0, (0.0, 0.0, 0.0),
+                                                            (0.0, 0.0, 0.0))
+        air = np.sum(forces, axis=0) + np.sum(masses) * GRAVITY * np.array([0.0, 0.0, 1.0])
+        up = np.cross(self.attitude[:, 1], velocity)        # y_b x v: FRD's -z, turned by alpha
+        return float(air @ up / np.linalg.norm(up))
+
+    def lift_slope_area(self) -> float:
+        """S C_L,α of the whole kite (m²/rad): dL/dα over the dynamic pressure."""
+        return (self.lift(STEP) - self.lift(-STEP)) / (2 * STEP * self.q)
+
+    def _particle_forces(self, alpha, beta, rates, deflections):
+        """The particles' positions (world), their forces with the weight (N), their masses
+        and the turned air velocity (the arguments of moment)."""
         e = self.attitude
         # alpha = atan2(w, u), beta = asin(v / V) of the kite's velocity through still air
         turn = Rotation.from_rotvec(beta * e[:, 2]) * Rotation.from_rotvec(-alpha * e[:, 1])
@@ -63,10 +83,8 @@ class Derivatives:
         inputs[IN_RUDDER] = deflections[2]
         w = make_workspace(0)
         particle_forces(y, inputs, self.sim.model, w)
-        positions = y[:3 * len(w.masses)].reshape(-1, 3)
-        cg = w.masses @ positions / np.sum(w.masses)
         self.last_surfaces = w.surfaces.copy()     # (4, N_SURFACE_DIAG): α_eff, C_L, ...
-        return e.T @ np.sum(np.cross(positions - cg, w.forces), axis=0)
+        return y[:3 * len(w.masses)].reshape(-1, 3), w.forces.copy(), w.masses, velocity
 
     def coefficients(self, moment):
         """A moment in body axes (N m) as C_l, C_m, C_n: over q S b, q S c, q S b."""
