@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from ..model.fields import Checked, SettingError, setting
 from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .commands import Inputs
+from .depower import DepowerSettings, next_depower
 from .figure_eight import FigureEightPlanner, FigureEightSettings, Guidance
 from .flight_path import FlightPathController, FlightPathGains
 from .force_alpha import ForceAlphaGains
@@ -62,6 +63,9 @@ class PhaseSettings(Checked):
     alpha_max_deg: float = setting(9.0, "the α set point's upper limit, deg", ge=-10.0, le=15.0)
     alpha_rise_deg_s: float | None = setting(None, "the α set point rises at most this fast, "
                                              "deg/s (none: it steps)", gt=0.0)
+    depower: DepowerSettings = setting(DepowerSettings(), "α moves down while the winch reels "
+                                       "out at its limit and the force is above f_high "
+                                       "(control/depower.py)")
     turn_lift_margin: float | None = setting(None, "α keeps this times the lift that turns "
                                              "the kite up at the pattern's largest bank against "
                                              "its weight (control/turn_lift.py; none: no floor)",
@@ -109,7 +113,7 @@ class AutopilotSettings(Checked):
     # tension, and stalled (docs/validation.md, The pumping cycle against FC114)
     power: PhaseSettings = setting(PhaseSettings(
         FigureEightSettings(max_bank_deg=40.0, max_descent_deg=10.0), force_alpha=POWER_FORCE_ALPHA,
-        alpha_rise_deg_s=3.0),
+        alpha_rise_deg_s=3.0, depower=DepowerSettings(enabled=True)),
         "reel-out: figures of eight in the power zone, the winch controller on v = k sqrt(F)")
     # the reel-in's f_low already: the force falls as the kite climbs, and the lower force
     # controller should reel in only once it is below the reel-in's limit
@@ -190,6 +194,7 @@ class AutopilotStep:
     winch_next: WinchStep | None
     cycles: int
     commanded_phase: str | None
+    depower: float                  # deg, the reel-out's α depower (control/depower.py)
 
 
 class Autopilot:
@@ -212,6 +217,7 @@ class Autopilot:
         self.planner = FigureEightPlanner(self._phase_settings(self.phase).pattern)
         self.cycles = 0
         self.commanded_phase: str | None = None      # start / park requests (services)
+        self.depower = 0.0                           # deg, learnt in the reel-out's stretches
 
     def _phase_settings(self, phase: str) -> PhaseSettings:
         return getattr(self.settings, phase)
@@ -253,13 +259,25 @@ class Autopilot:
 
     def _alpha_settings(self, phase: str) -> PhaseSettings:
         """The phase's settings for its α set point: with the winch reeling in at its limit,
-        the force hold's floor at `force_alpha.limit_floor`."""
+        the force hold's floor at `force_alpha.limit_floor`; with a depower, α lowered by it
+        (to alpha_min_deg at most)."""
         p = self._phase_settings(phase)
         hold = p.force_alpha
         if (hold.limit_floor > 0.0 and phase == self.phase and self.winch_engaged
                 and self.winch.at_reel_in_limit):
-            return replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
+            p = replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
+        if p.depower.enabled and self.depower > 0.0:
+            p = replace(p, alpha_deg=max(p.alpha_deg - self.depower, p.alpha_min_deg))
         return p
+
+    def _next_depower(self, settings: PhaseSettings, phase: str, state: KiteState,
+                      guidance: Guidance, f_high: float, dt: float) -> float:
+        """The depower after this step: learnt on the phase's stretches (control/depower.py)."""
+        at_limit = phase == self.phase and self.winch_engaged and self.winch.at_reel_out_limit
+        return next_depower(settings.depower, self.depower,
+                            stretch=guidance.phase in ("to_left", "to_right"),
+                            at_reel_out_limit=at_limit, force=state.tether_force,
+                            f_high=f_high, dt=dt)
 
     def _turn_lift_floor(self, settings: PhaseSettings, state: KiteState,
                          guidance: Guidance) -> float | None:
@@ -312,8 +330,9 @@ class Autopilot:
                                  guidance.phase, mode, reported)
         cycles = self.cycles + (new_phase and self.phase == "reel_in" and phase == "power")
         commanded = None if self.commanded_phase == phase else self.commanded_phase
+        depower = self._next_depower(settings, phase, state, guidance, limits[1], dt)
         return AutopilotStep(output, phase, planner, planner_next, alpha_next, flight_next,
-                             limits, controller, winch_next, cycles, commanded)
+                             limits, controller, winch_next, cycles, commanded, depower)
 
     def commit(self, step: AutopilotStep) -> None:
         """Take a step record of advance(): the control step is done."""
@@ -327,6 +346,7 @@ class Autopilot:
             self.winch.commit(step.winch_next)
         self.winch_engaged = step.winch is not None
         self.cycles, self.commanded_phase = step.cycles, step.commanded_phase
+        self.depower = step.depower
 
     def step(self, state: KiteState, dt: float) -> AutopilotOutput:
         """This step's command, committed: what a control loop calls once per step."""

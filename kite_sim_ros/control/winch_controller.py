@@ -24,8 +24,9 @@ from .winch_channels import (ChannelState, LowerForceController, SpeedController
 # square-root law gives at their limit (Appendix G's v_sw), a hysteresis against chatter.
 UPPER_SWITCH_FACTOR = 0.95
 LOWER_SWITCH_FACTOR = 1.05
-# a set point this close to -v_ri_max counts as at the limit (back-calculation lets it creep)
-REEL_IN_LIMIT_FRACTION = 0.99
+# a set point this close to -v_ri_max or v_ro_max counts as at the limit (back-calculation lets
+# it creep)
+LIMIT_FRACTION = 0.99
 
 
 @dataclass(frozen=True)
@@ -127,7 +128,12 @@ class WinchController:
     @property
     def at_reel_in_limit(self) -> bool:
         """Whether the last set point reels in at v_ri_max (within 1 %)."""
-        return self.v_set <= -REEL_IN_LIMIT_FRACTION * self.params.v_ri_max
+        return self.v_set <= -LIMIT_FRACTION * self.params.v_ri_max
+
+    @property
+    def at_reel_out_limit(self) -> bool:
+        """Whether the last set point reels out at v_ro_max (within 1 %)."""
+        return self.v_set >= LIMIT_FRACTION * self.params.v_ro_max
 
     def weights(self) -> tuple[float, float, float]:
         """The mixer's weights of the speed, lower-force and upper-force channels."""
