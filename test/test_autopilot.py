@@ -96,7 +96,7 @@ def test_the_planner_turns_up_at_each_end_and_counts_figures():
 def test_the_cycle_goes_power_transition_reel_in_power_and_counts():
     settings = AutopilotSettings(cycle=CycleSettings(enabled=True, max_length=490.0, min_length=330.0,
                                                      reel_in_elevation_deg=40.0))
-    ap = Autopilot(settings)
+    ap = Autopilot(settings, kite=None)          # the state machine alone
     for length, elevation, expected in ((400, 27, "power"), (491, 27, "transition"),
                                         (495, 35, "transition"), (480, 41, "reel_in"),
                                         (400, 55, "reel_in"), (329, 55, "power")):
@@ -109,11 +109,20 @@ def test_the_cycle_goes_power_transition_reel_in_power_and_counts():
     assert out.phase == "park" and out.inputs.winch_speed == 0.0
 
 
+def test_the_autopilot_and_the_fly_by_wire_are_told_which_kite_they_fly():
+    # their gains are the thesis kite's and the default kite is the calibrated one, on which
+    # they crash (docs/validation.md): no default, None only on purpose
+    from kite_sim_ros.control.assisted import FlyByWire
+    for make in (lambda: Autopilot(AutopilotSettings()), lambda: FlyByWire()):
+        with pytest.raises(TypeError, match="kite"):
+            make()
+
+
 def test_calc_output_is_pure_and_step_commits_the_one_evaluation():
     # a pumping cycle's phase change with the winch controller taking over: the step that does
     # the most; calc_output twice gives the same, and step gives that and then moves on
     settings = AutopilotSettings(cycle=CycleSettings(enabled=True), start="reel_in")
-    twin, ap = Autopilot(settings), Autopilot(settings)
+    twin, ap = Autopilot(settings, kite=None), Autopilot(settings, kite=None)
     states = [state_at(elevation_deg=55, length=331 - k, force=300.0 + 50 * k, course_deg=80 + 5 * k)
               for k in range(6)]
     for s in states:
@@ -127,7 +136,7 @@ def test_calc_output_is_pure_and_step_commits_the_one_evaluation():
 
 
 def test_alpha_gives_way_to_the_force_above_f_high():
-    ap = Autopilot(AutopilotSettings())
+    ap = Autopilot(AutopilotSettings(), kite=None)
     p, limits = ap.settings.power, (600.0, 2500.0)
 
     def alpha_set(force):
@@ -140,7 +149,7 @@ def test_alpha_gives_way_to_the_force_above_f_high():
 
 def test_the_winch_limits_rise_to_a_new_phases_at_the_configured_rate():
     settings = AutopilotSettings(cycle=CycleSettings(enabled=True), start="reel_in")
-    ap, dt = Autopilot(settings), 0.02
+    ap, dt = Autopilot(settings, kite=None), 0.02
     f_lows = []
     for length in [340.0] * 5 + [329.0] * 400:            # reel-in, then the reel-out's f_low
         s = state_at(elevation_deg=55.0, length=length, force=500.0)
@@ -156,7 +165,7 @@ def test_at_the_winchs_reel_in_limit_alpha_holds_f_low_itself():
     # in the reel-in alpha holds the force just under f_low so that the lower force controller
     # reels in faster; once the winch reels in at its limit, at f_low itself (limit_floor)
     settings = AutopilotSettings(cycle=CycleSettings(enabled=True), start="reel_in")
-    ap, dt = Autopilot(settings), 0.02
+    ap, dt = Autopilot(settings, kite=None), 0.02
     f_low, f_high = settings.reel_in.winch.f_low, settings.winch_control.f_high
     between = 0.5 * (settings.reel_in.force_alpha.floor + 1.0) * f_low
 

@@ -49,7 +49,7 @@ def test_the_winch_controller_knows_when_it_reels_out_at_its_limit():
 
 
 def test_the_reel_outs_alpha_set_point_is_lowered_by_the_depower_down_to_alpha_min():
-    ap = Autopilot(AutopilotSettings())
+    ap = Autopilot(AutopilotSettings(), kite=None)
     p = ap.settings.power
     assert ap._alpha_settings("power").alpha_deg == p.alpha_deg
     ap.depower = 2.5

@@ -72,8 +72,9 @@ def horizon_bank(attitude: np.ndarray) -> float:
 class FlyByWire:
     """Bank and α set points -> deflections, through the autopilot's inner loops."""
 
-    def __init__(self, settings: AssistedSettings = AssistedSettings(), kite=None):
-        """`kite`: the kite it flies, as for the Autopilot (control/handling.py)."""
+    def __init__(self, settings: AssistedSettings = AssistedSettings(), *, kite):
+        """`kite`: the kite it flies, as for the Autopilot (control/handling.py; required, None
+        on purpose: the gains as they are)."""
         self.settings = replace(settings, gains=gains_for_kite(settings.gains, kite))
         self.loops = FlightPathController(self.settings.gains)
 

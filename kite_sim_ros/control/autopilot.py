@@ -198,11 +198,12 @@ class AutopilotStep:
 
 
 class Autopilot:
-    def __init__(self, settings: AutopilotSettings = AutopilotSettings(), kite=None):
+    def __init__(self, settings: AutopilotSettings = AutopilotSettings(), *, kite):
         """`kite` (a name, path or KiteDefinition): the kite it flies, to which the inner loops'
         gains are carried from the kite they were tuned on (control/handling.py) and whose mass
-        and lift set the turns' α floor (control/turn_lift.py); none: the gains as they are,
-        and no floor."""
+        and lift set the turns' α floor (control/turn_lift.py). None, said on purpose: the
+        gains as they are, and no floor (the state machine alone, for tests). Required: the
+        gains are the thesis kite's and the default kite is another, on which they crash."""
         self.kite = kite
         uses_floor = any(getattr(settings, phase).turn_lift_margin is not None for phase in PHASES)
         self.lift = kite_lift(kite) if kite is not None and uses_floor else None
