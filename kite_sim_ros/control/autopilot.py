@@ -204,6 +204,9 @@ class Autopilot:
         and lift set the turns' α floor (control/turn_lift.py). None, said on purpose: the
         gains as they are, and no floor (the state machine alone, for tests). Required: the
         gains are the thesis kite's and the default kite is another, on which they crash."""
+        if isinstance(kite, str):          # loaded once: the gains' carry and the floor share it
+            from ..io.kite_files import load_kite
+            kite = load_kite(kite)
         self.kite = kite
         uses_floor = any(getattr(settings, phase).turn_lift_margin is not None for phase in PHASES)
         self.lift = kite_lift(kite) if kite is not None and uses_floor else None
