@@ -362,7 +362,7 @@ def test_the_tether_force_stays_in_its_band_while_the_force_controllers_are_acti
     while the force is high, and alpha holds f_low itself while the winch is at its limit).
     The calibrated AP2 on its faster, deeper reel-in leaves
     the band for 2-5 s of each cycle's ~52 s force-controlled (at the reel-out's start, down to
-    210 N, in the reel-in's turns, and up to 2.9 kN in the reel-out's: 92.6 % inside over
+    210 N, in the reel-in's turns, and up to 2.9 kN in the reel-out's: 92.8 % inside over
     650 s): the 98 % of issue 20 are not met yet."""
     cycles = _flight("pumping_cycles_thesis")["pumping_cycles"]
     assert len(cycles) >= 5
