@@ -6,11 +6,11 @@ f_high.
 Why: above rated wind the drum already turns at the machine's largest reel-out speed and only
 the kite can shed force (the operating strategy above rated wind of Luchsinger 2013, "Pumping
 cycle kite power", in Airborne Wind Energy, Springer: force and reel-out speed at their limits,
-the kite depowered).
-The α ceiling of force_alpha.py acts within each stretch and winds back in each turn, where
-the force dips: at v_ref 13 m/s (17.9 m/s at height) every straight stretch began at full
-power, the winch at 8 m/s, α down at 0–1° only after the force had passed 2.75 kN, and the
-force swung 2.1–3.1 kN at the figure's rhythm (docs/power_curve.md). The depower carries what
+the kite depowered). The α ceiling of force_alpha.py acts within each stretch and winds back in
+each turn, where the force dips: at v_ref 13 m/s (17.9 m/s at height) every straight stretch
+began at full power, the winch at 8 m/s, α down at 0–1° only after the force had passed
+f_high, and the force swung 2.1–3.1 kN (the band: up to 2.75 kN) at the figure's rhythm
+(docs/power_curve.md). The depower carries what
 the stretches need from one to the next and across the cycles: the wind does not change with
 the figure. `next_depower` is pure; the autopilot keeps the value in its step record.
 """
