@@ -35,7 +35,9 @@ def test_the_autopilots_zero_lift_alpha_is_the_kites_lift_line(kite):
     slope = d.lift_slope_area()
     zero_lift = math.degrees(d.alpha - d.lift() / (d.q * slope))
     assert zero_lift == pytest.approx(AutopilotSettings().zero_lift_alpha_deg, abs=1.0)
-    # a finite wing of the AP2's aspect ratio (about 10): C_L,α below 2π, above 2π AR/(AR + 2)
+    # a finite wing of the AP2's aspect ratio (about 10): C_L,α below thin-aerofoil theory's 2π,
+    # above the finite wing's 2π AR/(AR + 2) with a real profile's slope, about 0.9 of 2π (the
+    # tail's lift adds to the whole kite's; measured 5.5 and 5.8 per rad)
     aspect = d.span ** 2 / d.area
     assert 2 * math.pi * aspect / (aspect + 2) * 0.9 < slope / d.area < 2 * math.pi
 
