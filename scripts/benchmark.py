@@ -5,8 +5,8 @@
     python scripts/benchmark.py batch --kites N --json
 
 Sections: particles (basin-hopping fit cold versus cached load); solvers (per solver, the thesis
-AP2 with 6 tether segments over 60 s of thesis case 1 and of a manoeuvre: wall time per 20 ms step, work
-per step, deviation from an rtol 1e-8 reference; then radau_iia's cost for 6..48 segments);
+AP2 with 6 tether segments over 60 s of thesis case 1 and of a manoeuvre: wall time per 20 ms
+step, work per step, deviation from an rtol 1e-8 reference; then radau_iia's cost for 6..48 segments);
 recording (what writing every topic to an MCAP bag adds to a step); loop (what a user runs:
 kite_run's flight of case 1 recording odom, the winch and the power, and of the pumping cycles
 with the autopilot, beside the solver calls alone); batch (sim/batch.py: kite-steps per second

@@ -49,15 +49,22 @@ def test_the_winch_controller_knows_when_it_reels_out_at_its_limit():
 
 
 def test_the_reel_outs_alpha_set_point_is_lowered_by_the_depower_down_to_alpha_min():
-    ap = Autopilot(AutopilotSettings(), kite=None)
-    p = ap.settings.power
-    assert ap._alpha_settings("power").alpha_deg == p.alpha_deg
-    ap.depower = 2.5
-    assert ap._alpha_settings("power").alpha_deg == p.alpha_deg - 2.5
-    ap.depower = ON.max_deg
-    assert ap._alpha_settings("power").alpha_deg == p.alpha_min_deg
+    from test_autopilot import state_at
+
+    def alpha_set(phase, depower):
+        """The α (deg) the autopilot sets in a phase at a force inside its limits."""
+        settings = AutopilotSettings(start=phase)
+        ap = Autopilot(settings, kite=None)
+        ap.depower = depower
+        force = 2000.0 if phase == "power" else settings.reel_in.winch.f_low
+        return ap.advance(state_at(force=force), 0.02).alpha_next[2]
+
+    p = AutopilotSettings().power
+    assert alpha_set("power", 0.0) == p.alpha_deg
+    assert alpha_set("power", 2.5) == p.alpha_deg - 2.5
+    assert alpha_set("power", ON.max_deg) == p.alpha_min_deg
     # the phases that do not depower keep their α
-    assert ap._alpha_settings("reel_in").alpha_deg == ap.settings.reel_in.alpha_deg
+    assert alpha_set("park", 2.5) == AutopilotSettings().park.alpha_deg
 
 
 @pytest.fixture(scope="module")

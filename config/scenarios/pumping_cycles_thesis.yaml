@@ -2,7 +2,9 @@
 # (docs/force_band.md, docs/power_curve.md): the same wind, stroke and start as pumping_cycles,
 # on the thesis' 4 mm tether and the reel-in the autopilot was tuned with on that kite (f_low
 # 300 N in the transition and the reel-in, reel-in towards 3 m/s at α down to -3 deg on the
-# thesis' 5 m/s winch, α stepping up at the reel-out's start).
+# thesis' 5 m/s winch, α stepping up at the reel-out's start). The reel-in's α floor for its
+# turns and the reel-out's depower (issue 20) are the shipped defaults here too; at v_ref 9.3
+# they change nothing (the 650 s summary is the same to the bit with both off).
 kite: ap2_thesis
 description: the thesis' AP2 pumping on its own tether and reel-in, v_ref 9.3 m/s
 duration: 650.0

@@ -46,29 +46,28 @@ class AlphaSetPoint:
         self.slow_airspeed: float | None = None      # v̄, m/s (None: not holding the lift)
         self.alpha_deg: float | None = None          # the last step's force-shifted α
 
-    @staticmethod
-    def _span(p) -> tuple[float, float]:
-        return p.alpha_min_deg - p.alpha_deg, p.alpha_max_deg - p.alpha_deg
-
     def advance(self, p, force, airspeed, bank, f_low, f_high, dt, new_phase=False,
-                floor_deg=None):
+                floor_deg=None, lowered_deg=0.0):
         """This step's α set point (rad) and the next state (pure); `new_phase`: the first
         step of another phase; `floor_deg`: the least α the set point may be (the lift a turn
-        needs, control/turn_lift.py; it yields only to alpha_max_deg)."""
-        span = self._span(p)
+        needs, control/turn_lift.py; it yields only to alpha_max_deg); `lowered_deg`: the
+        phase's alpha_deg lowered by this, to alpha_min_deg at most (the depower,
+        control/depower.py)."""
+        alpha_set = max(p.alpha_deg - lowered_deg, p.alpha_min_deg)
+        span = p.alpha_min_deg - alpha_set, p.alpha_max_deg - alpha_set
         held_speed = airspeed if new_phase or self.slow_airspeed is None else self.slow_airspeed
         gain = self._lift_gain(p, held_speed, airspeed, bank)
         a0 = self.zero_lift_alpha_deg
         floor = -math.inf if floor_deg is None else a0 + (floor_deg - a0) / gain   # before the hold
         # the force limiter winds no further down than the floor lets α go
-        span = (min(max(span[0], floor - p.alpha_deg), span[1]), span[1])
+        span = (min(max(span[0], floor - alpha_set), span[1]), span[1])
         limiter = self.limiter
         if new_phase and self.alpha_deg is not None:      # no less α than the last phase's
-            wanted = saturate(self.alpha_deg - p.alpha_deg, 0.0, max(span[1], 0.0))
+            wanted = saturate(self.alpha_deg - alpha_set, 0.0, max(span[1], 0.0))
             limiter = ForceAlphaLimiter(wanted - limiter.proportional(p.force_alpha, force, f_low,
                                                                       f_high))
         shift, integral = limiter.advance(p.force_alpha, force, f_low, f_high, dt, span)
-        alpha = p.alpha_deg + shift
+        alpha = alpha_set + shift
         if p.alpha_rise_deg_s is not None and self.alpha_deg is not None:
             alpha = min(alpha, self.alpha_deg + p.alpha_rise_deg_s * dt)
         alpha = max(alpha, floor)

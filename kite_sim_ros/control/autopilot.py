@@ -263,15 +263,12 @@ class Autopilot:
 
     def _alpha_settings(self, phase: str) -> PhaseSettings:
         """The phase's settings for its α set point: with the winch reeling in at its limit,
-        the force hold's floor at `force_alpha.limit_floor`; with a depower, α lowered by it
-        (to alpha_min_deg at most)."""
+        the force hold's floor at `force_alpha.limit_floor`."""
         p = self._phase_settings(phase)
         hold = p.force_alpha
         if (hold.limit_floor > 0.0 and phase == self.phase and self.winch_engaged
                 and self.winch.at_reel_in_limit):
-            p = replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
-        if p.depower.enabled and self.depower > 0.0:
-            p = replace(p, alpha_deg=max(p.alpha_deg - self.depower, p.alpha_min_deg))
+            return replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
         return p
 
     def _next_depower(self, settings: PhaseSettings, phase: str, state: KiteState,
@@ -315,7 +312,8 @@ class Autopilot:
         limits = self._next_limits(settings, dt)
         alpha_set, alpha_next = self.alpha.advance(
             self._alpha_settings(phase), state.tether_force, state.airspeed, state.bank,
-            *limits, dt, new_phase, self._turn_lift_floor(settings, state, guidance))
+            *limits, dt, new_phase, self._turn_lift_floor(settings, state, guidance),
+            self.depower if settings.depower.enabled else 0.0)
         deflections, flight_next = self.flight.advance(state, guidance.course, alpha_set, dt,
                                                        guidance.turn, guidance.max_bank)
         w = settings.winch

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..model.atmosphere import Environment, air_density
-from ..model.dynamics import (GRAVITY, IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_INPUTS, make_workspace,
+from ..model.dynamics import (IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_INPUTS, make_workspace,
                               particle_forces)
 from ..sim.initial_state import InitialState, pack_state
 from ..sim.simulator import Simulator
@@ -59,7 +59,8 @@ class Derivatives:
         (N, > 0 up): the whole kite's lift, every surface's part in it."""
         _, forces, masses, velocity = self._particle_forces(alpha, 0.0, (0.0, 0.0, 0.0),
                                                             (0.0, 0.0, 0.0))
-        air = np.sum(forces, axis=0) + np.sum(masses) * GRAVITY * np.array([0.0, 0.0, 1.0])
+        weight = np.array([0.0, 0.0, -np.sum(masses) * self.sim.model.gravity])
+        air = np.sum(forces, axis=0) - weight          # the forces hold the weight too
         up = np.cross(self.attitude[:, 1], velocity)        # y_b x v: FRD's -z, turned by alpha
         return float(air @ up / np.linalg.norm(up))
 
