@@ -8,9 +8,11 @@ import pytest
 from scipy.linalg import expm
 
 from kite_sim_ros.model.atmosphere import Environment
-from kite_sim_ros.model.dynamics import IN_BRAKE, IN_V_SET, make_workspace, state_derivative
-from kite_sim_ros.model.jacobian import (acceleration_jacobian_blocks, make_jacobian_workspace,
-                                         soft_force_jacobian, soft_forces)
+from kite_sim_ros.model.air_jacobian import air_force_jacobian, make_air_jacobian_workspace
+from kite_sim_ros.model.dynamics import (IN_AILERON, IN_BRAKE, IN_ELEVATOR, IN_RUDDER, IN_V_SET,
+                                         kite_air_forces, make_workspace, state_derivative,
+                                         tether_drag_forces)
+from kite_sim_ros.model.jacobian import acceleration_jacobian_blocks, make_jacobian_workspace
 from kite_sim_ros.sim import radau_iia as radau
 from kite_sim_ros.sim.second_order import LinearOscillator, to_model_layout, to_solver_layout
 from kite_sim_ros.control.commands import Inputs
@@ -211,33 +213,50 @@ def test_the_jacobian_equals_finite_differences(flying, seed, braking, tension, 
     assert abs(jv[n3, n3]) > 0 and (braking or np.abs(jx[n3, :n3]).max() > 0)
 
 
-@pytest.mark.parametrize("seed", [4, 5])
-def test_the_coloured_differences_of_air_and_drag_forces_equal_plain_ones(flying, seed):
-    # the springs dominate every column of the full Jacobian; here the soft forces alone
+@pytest.mark.parametrize("seed,profile", [(4, "fitted"), (5, "power"), (7, "log")])
+def test_the_analytic_derivatives_of_the_air_forces_equal_finite_differences(flying, seed,
+                                                                             profile):
+    # the springs dominate every column of the full Jacobian; here the air's forces alone (the
+    # surfaces with every flap deflected, the tail in the wing's downwash, a thin-aerofoil
+    # elevator, the parasite and the fuselage drag, the tether's drag), in a sheared wind
     sim = flying
-    m, n_p = sim.model, sim.n_particles
+    pid, _, z0, alpha, _ = Environment(profile=profile).profile_parameters()
+    m = sim.model._replace(profile=pid, z0=z0, alpha=alpha, tail_downwash=1.2,
+                           flap_tau=np.array([0.0, 0.0, 0.6, 0.0]), parasite_drag_area=0.08,
+                           fuselage_wetted_area=1.1, fuselage_form_factor=1.2,
+                           fuselage_length=1.6)
+    n_p = sim.n_particles
     n3, n2, ko = 3 * n_p, 3 * n_p + 1, n_p - 6
     y = random_state(sim, np.random.default_rng(seed), slack_segment=1)
     inputs = sim._inputs.copy()
-    inputs[0] = math.radians(7.0)
+    inputs[IN_AILERON], inputs[IN_ELEVATOR], inputs[IN_RUDDER] = np.radians([7.0, -12.0, 5.0])
     w = make_workspace(m.n_segments)
     state_derivative(y, inputs, m, w, np.zeros_like(y))
-    def jacobian(z):
+
+    def jacobian(z, model=m):
         sx, sv = np.zeros((n2, n2)), np.zeros((n2, n2))
-        soft_force_jacobian(z, inputs, m, w.masses, make_jacobian_workspace(m.n_segments), sx, sv)
+        air_force_jacobian(z[:n3].reshape(n_p, 3), z[n3:2 * n3].reshape(n_p, 3), inputs, model,
+                           w.masses, w.origin, make_air_jacobian_workspace(), sx, sv)
         return np.stack([sx, sv])
 
-    def soft_accelerations(z):
+    def air_accelerations(z):
         ws = make_workspace(m.n_segments)
-        soft_forces(z[:n3].reshape(n_p, 3), z[n3:2 * n3].reshape(n_p, 3), ko, inputs, m, ws)
+        pos, vel = z[:n3].reshape(n_p, 3), z[n3:2 * n3].reshape(n_p, 3)
+        kite_air_forces(pos, vel, ko, inputs, m, ws)
+        tether_drag_forces(pos, vel, m, ws.origin, ws.buf, ws.forces, 0, m.n_segments)
         return np.concatenate([(ws.forces / w.masses[:, None]).ravel(), [0.0]])
 
     (sx, sv), (spread_x, spread_v) = scattered(jacobian, y, slice(0, n3))
     x_columns, v_columns = list(range(n3)) + [2 * n3], list(range(n3, 2 * n3)) + [2 * n3 + 1]
     for got, spread, columns in ((sx, spread_x, x_columns), (sv, spread_v, v_columns)):
-        want, want_spread = reference_differences(soft_accelerations, y, columns)
+        want, want_spread = reference_differences(air_accelerations, y, columns)
         assert_within_their_scatter(got, spread, want, want_spread)
     assert np.abs(sx[:3 * ko, 3 * ko:]).max() > 0          # the last segment's drag reaches tp(n-1)
+    # the tail feels the wing's lift through the downwash: the wing's velocity moves the tail's
+    # force (m4's row also holds every surface's couple, with or without the downwash)
+    tail, wing = 3 * (ko + 4), 3 * (ko + 2)
+    without = jacobian(y, m._replace(tail_downwash=0.0))[1]
+    assert np.abs(sv - without)[tail:tail + 3, wing:wing + 3].max() > 1e-3 * np.abs(sv).max()
 
 
 def test_the_layouts_are_inverse():

@@ -144,6 +144,19 @@ def aero_lookup(coefficients, alpha):
             (1.0 - w) * coefficients[i, 2] + w * coefficients[i + 1, 2])
 
 
+@njit(cache=True)
+def aero_lookup_slopes(coefficients, alpha):
+    """dC_L/dα, dC_D/dα, dC_M/dα (per rad) of aero_lookup's interpolation at α: the slopes of
+    the table's interval holding α (for the analytic Jacobian)."""
+    n = coefficients.shape[0]
+    x = (wrap_angle(alpha) + math.pi) / (2.0 * math.pi) * (n - 1)
+    i = min(int(x), n - 2)
+    scale = (n - 1) / (2.0 * math.pi)
+    return ((coefficients[i + 1, 0] - coefficients[i, 0]) * scale,
+            (coefficients[i + 1, 1] - coefficients[i, 1]) * scale,
+            (coefficients[i + 1, 2] - coefficients[i, 2]) * scale)
+
+
 def table_summary(table: AeroTable) -> dict:
     """Characteristic numbers of a table: lift slope (-2°..4°, per rad), zero-lift angle, C_Lmax
     and its angle, minimum C_D and best L/D (all three within ±40°), C_D at 90° (angles in deg)."""

@@ -59,6 +59,24 @@ def wind_factor(z, profile, z_ref, z0, alpha, k):
     return f
 
 
+
+@njit(cache=True)
+def wind_factor_slope(z, profile, z_ref, z0, alpha, k):
+    """d/dz of wind_factor (for the analytic Jacobian): α f / z for the power law,
+    1 / (z ln(z_ref / z0)) for the log law, their combination for the fitted profile; below
+    Z_FLOOR the taper's f(Z_FLOOR) / Z_FLOOR, 0 under the ground."""
+    if profile == PROFILE_UNIFORM or z < 0.0:
+        return 0.0
+    if z < Z_FLOOR:
+        return wind_factor(Z_FLOOR, profile, z_ref, z0, alpha, k) / Z_FLOOR
+    log_slope = 1.0 / (z * math.log(z_ref / z0)) if profile != PROFILE_POWER else 0.0
+    power_slope = alpha * power_law_factor(z, z_ref, alpha) / z if profile != PROFILE_LOG else 0.0
+    if profile == PROFILE_POWER:
+        return power_slope
+    if profile == PROFILE_LOG:
+        return log_slope
+    return log_slope + k * (log_slope - power_slope)
+
 # Default parameters per profile (docs/model.md §4): power law 1/7; log law z0 0.07 m; fitted profile
 # z0 0.0002 m, alpha 0.08163, K 1 (KiteSim's and KiteModels.jl's defaults).
 DEFAULT_ALPHA = {PROFILE_POWER: 1.0 / 7.0, PROFILE_FITTED: 0.08163}

@@ -16,7 +16,7 @@ from numba import njit
 
 from .aero_forces import (body_axes, dihedral_axes, flap_angle, flow_angle, fuselage_drag,
                            moment_couple, parasite_drag, surface_force, tail_downwash_angle)
-from .atmosphere import air_density, wind_factor
+from .atmosphere import air_density, wind_factor, wind_factor_slope
 from .ground import ground_force
 from .tether import (spring_damper_force, tether_particle_mass, tether_segment_drag,
                      tether_segment_force, tether_segment_length, tether_segment_stiffness)
@@ -93,6 +93,12 @@ def moving_particles(n_segments: int) -> int:
 def wind_velocity(z, m):
     """Wind at height z, along +x_W (§5.4)."""
     return m.v_ref * wind_factor(z, m.profile, m.z_ref, m.z0, m.alpha, m.k_profile)
+
+
+@njit(cache=True)
+def wind_velocity_slope(z, m):
+    """dv_w/dz at height z (the wind shear, for the analytic Jacobian)."""
+    return m.v_ref * wind_factor_slope(z, m.profile, m.z_ref, m.z0, m.alpha, m.k_profile)
 
 
 @njit(cache=True)

@@ -1,13 +1,11 @@
 """Jacobian of the accelerations (docs/model.md §7) in second-order form, for the Radau IIA solver:
 with x = (positions, l_t) and v = (velocities, v_ro), the blocks ∂a/∂x and ∂a/∂v of
 a = (F_i / m_i, v̇_ro), each of size 3N + 1, row and column 3i + c for particle i, 3N for the
-winch. Analytic where the force is stiff or simple: the spring-dampers (eq 5.23) with the
-tether's length-scaled rest length, stiffness and masses (§5.5; a slack segment carries
-nothing), gravity, the ground (§5.3) and the winch (§6).
-By coloured central differences where it is neither: the surfaces' lift, drag and moment
-couples and the fuselage drag (§3; tables, flow angles), which couple the six kite particles
-among themselves, and the tether drag (eq 5.26-5.28), which couples only chain neighbours, so
-every third tether particle shares one evaluation. Allocation-free, numba-compiled.
+winch. All analytic: the spring-dampers (eq 5.23) with the tether's length-scaled rest length,
+stiffness and masses (§5.5; a slack segment carries nothing), gravity, the ground (§5.3), the
+winch (§6), and the air's forces (model/air_jacobian.py: the surfaces' lift, drag and moment
+couples, the fuselage drag, §3, and the tether drag, eq 5.26-5.28). Allocation-free,
+numba-compiled.
 """
 from __future__ import annotations
 
@@ -17,26 +15,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .dynamics import (DIAG_GROUND_FORCE, IN_BRAKE, IN_V_SET, N_KITE, Workspace, kite_air_forces,
-                       make_workspace, moving_particles, particle_forces, tether_drag_forces)
+from .air_jacobian import AirJacobianWorkspace, air_force_jacobian, make_air_jacobian_workspace
+from .dynamics import DIAG_GROUND_FORCE, IN_BRAKE, IN_V_SET, N_KITE, particle_forces
 from .ground import ground_force, ground_force_jacobian
 from .tether import (rope_tension, tether_particle_mass, tether_segment_length,
                      tether_segment_stiffness)
 from .winch import winch_acceleration_derivatives
 
-# Central-difference increments: cbrt(uround) times the scale on which the forces vary, the
-# kite's size for positions and a tenth of a flight speed for velocities (an increment scaled
-# with |p| ~ 100 m would be far too coarse for a 1 m kite, one with |p| -> 0 lost to roundoff),
-# as powers of two: y ± δ is then exact (δ is a multiple of y's last bit for |y| < 2^52 δ), where
-# 6e-6 added to a coordinate of 100 m moved it by δ (1 ± 2e-9), an error of 2e-9 of the column.
-FD_POSITION_STEP = 2.0 ** -17     # m, 7.6e-6
-FD_VELOCITY_STEP = 2.0 ** -14     # m/s, 6.1e-5
-
-
 class JacobianWorkspace(NamedTuple):
-    y: np.ndarray          # the state, perturbed one coloured group at a time
-    w: Workspace           # the perturbed evaluations' buffers
-    plus: np.ndarray       # (N, 3) the forward evaluation of a central difference
+    air: AirJacobianWorkspace  # the air's forces' tangents
     kx: np.ndarray         # (3, 3) ∂F/∂s of one spring-damper
     kv: np.ndarray         # (3, 3) ∂F/∂ṡ
     unit: np.ndarray       # (3,) ŝ
@@ -44,9 +31,10 @@ class JacobianWorkspace(NamedTuple):
 
 
 def make_jacobian_workspace(n_segments: int) -> JacobianWorkspace:
-    n_p = moving_particles(n_segments)
-    return JacobianWorkspace(np.zeros(6 * n_p + 2), make_workspace(n_segments), np.zeros((n_p, 3)),
-                             np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3))
+    """The Jacobian's buffers (the same for every tether: n_segments keeps the signature of
+    dynamics.make_workspace)."""
+    return JacobianWorkspace(make_air_jacobian_workspace(), np.zeros((3, 3)), np.zeros((3, 3)),
+                             np.zeros(3), np.zeros(3))
 
 
 @njit(cache=True)
@@ -167,83 +155,6 @@ def ground_jacobian(pos, vel, masses, m, jw, jx, jv):
 
 
 @njit(cache=True)
-def soft_forces(pos, vel, ko, inputs, m, w):
-    """Into w.forces: the forces the differences cover, the surfaces', the fuselage's and every
-    tether segment's drag."""
-    w.forces[:, :] = 0.0
-    kite_air_forces(pos, vel, ko, inputs, m, w)
-    if m.n_segments > 0:
-        tether_drag_forces(pos, vel, m, w.origin, w.buf, w.forces, 0, m.n_segments)
-
-
-@njit(cache=True)
-def kite_soft_forces(pos, vel, ko, inputs, m, w):
-    """Into w.forces: what moving a kite particle changes apart from the springs, the surfaces,
-    the fuselage and the drag of the segment ending at m0."""
-    w.forces[:, :] = 0.0
-    kite_air_forces(pos, vel, ko, inputs, m, w)
-    if m.n_segments > 0:
-        tether_drag_forces(pos, vel, m, w.origin, w.buf, w.forces, m.n_segments - 1, m.n_segments)
-
-
-@njit(cache=True)
-def soft_force_jacobian(y, inputs, m, masses, jw, jx, jv):
-    """Coloured central differences of the aerodynamic and tether-drag forces, divided by the
-    masses and added into jx, jv: one column per kite coordinate (the surfaces couple all six
-    kite particles), and one pair of evaluations per tether coordinate for every third particle
-    at once (a segment's drag moves only its two ends, so rows i-1..i+1 tell them apart)."""
-    n_p = masses.shape[0]
-    ko = n_p - N_KITE
-    n3 = 3 * n_p
-    n = m.n_segments
-    yp = jw.y
-    yp[:] = y
-    pos = yp[0:n3].reshape((n_p, 3))
-    vel = yp[n3:2 * n3].reshape((n_p, 3))
-    w, plus = jw.w, jw.plus
-    first_row = ko - 1 if n >= 2 else ko
-    for i in range(ko, n_p):
-        for d in range(3):
-            for block in range(2):
-                index = 3 * i + d + block * n3
-                delta = FD_POSITION_STEP if block == 0 else FD_VELOCITY_STEP
-                yp[index] = y[index] + delta
-                kite_soft_forces(pos, vel, ko, inputs, m, w)
-                plus[:, :] = w.forces
-                yp[index] = y[index] - delta
-                kite_soft_forces(pos, vel, ko, inputs, m, w)
-                yp[index] = y[index]
-                jac = jx if block == 0 else jv
-                for r in range(first_row, n_p):
-                    for c in range(3):
-                        change = plus[r, c] - w.forces[r, c]
-                        jac[3 * r + c, 3 * i + d] += change / (2.0 * delta * masses[r])
-    if n < 2:
-        return
-    n_tether = ko           # tether particles 0 .. n-2; row ko (m0) is the chain's end
-    for colour in range(3):
-        for d in range(3):
-            for block in range(2):
-                delta = FD_POSITION_STEP if block == 0 else FD_VELOCITY_STEP
-                for sign in range(2):
-                    for i in range(colour, n_tether, 3):
-                        yp[3 * i + d + block * n3] = y[3 * i + d + block * n3] + (
-                            delta if sign == 0 else -delta)
-                    out = plus if sign == 0 else w.forces
-                    out[:, :] = 0.0
-                    tether_drag_forces(pos, vel, m, w.origin, w.buf, out, 0, n)
-                for i in range(colour, n_tether, 3):
-                    yp[3 * i + d + block * n3] = y[3 * i + d + block * n3]
-                jac = jx if block == 0 else jv
-                for r in range(ko + 1):
-                    for i in range(max(r - 1, 0), min(r + 2, n_tether)):
-                        if i % 3 == colour:
-                            for c in range(3):
-                                change = plus[r, c] - w.forces[r, c]
-                                jac[3 * r + c, 3 * i + d] += change / (2.0 * delta * masses[r])
-
-
-@njit(cache=True)
 def acceleration_jacobian_blocks(y, inputs, m, w, jw, jx, jv):
     """∂a/∂x into jx and ∂a/∂v into jv at the model state y (layout of dynamics.py)."""
     n_p = w.masses.shape[0]
@@ -255,4 +166,4 @@ def acceleration_jacobian_blocks(y, inputs, m, w, jw, jx, jv):
     jv[:, :] = 0.0
     spring_jacobian(pos, vel, y[2 * n3], y[2 * n3 + 1], inputs, m, w, jw, jx, jv)
     ground_jacobian(pos, vel, w.masses, m, jw, jx, jv)
-    soft_force_jacobian(y, inputs, m, w.masses, jw, jx, jv)
+    air_force_jacobian(pos, vel, inputs, m, w.masses, w.origin, jw.air, jx, jv)
