@@ -222,6 +222,7 @@ class Autopilot:
         self.cycles = 0
         self.commanded_phase: str | None = None      # start / park requests (services)
         self.depower = 0.0                           # deg, learnt in the reel-out's stretches
+        self._floored: dict[str, PhaseSettings] = {}  # the phases' settings at the hold's floor
 
     def _phase_settings(self, phase: str) -> PhaseSettings:
         return getattr(self.settings, phase)
@@ -268,7 +269,9 @@ class Autopilot:
         hold = p.force_alpha
         if (hold.limit_floor > 0.0 and phase == self.phase and self.winch_engaged
                 and self.winch.at_reel_in_limit):
-            return replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
+            if phase not in self._floored:   # once: a replace() validates every field, 0.1 ms
+                self._floored[phase] = replace(p, force_alpha=replace(hold, floor=hold.limit_floor))
+            return self._floored[phase]
         return p
 
     def _next_depower(self, settings: PhaseSettings, phase: str, state: KiteState,

@@ -18,6 +18,13 @@ import numpy as np
 from .tracking_pid import low_pass
 
 
+def _cross(a, b):
+    """a × b of two 3-vectors, as np.cross computes it (which costs ~10 µs a call on 3-vectors,
+    a tenth of the autopilot's step)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _tangential(position, velocity):
     e_r = position / np.linalg.norm(position)
     return e_r, velocity - (velocity @ e_r) * e_r
@@ -40,10 +47,10 @@ class PathRate:
         speed2 = float(v_t @ v_t)
         turn_rate = self.turn_rate
         if self.tangential is not None and speed2 > 0.0:
-            raw = float(np.cross(self.tangential, v_t) @ e_r) / (speed2 * dt)
+            raw = float(_cross(self.tangential, v_t) @ e_r) / (speed2 * dt)
             turn_rate = low_pass(turn_rate, raw, dt, self.filter_time)
         e_r = np.asarray(position, float) / np.linalg.norm(position)
-        omega = turn_rate * e_r + np.cross(e_r, v_t) / np.linalg.norm(position)
+        omega = turn_rate * e_r + _cross(e_r, v_t) / np.linalg.norm(position)
         return omega, (turn_rate, v_t)
 
     def commit(self, next_state: tuple) -> None:
