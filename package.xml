@@ -33,7 +33,7 @@
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <!-- PIP ONLY: no rosdep key exists for these; after rosdep install, in the workspace's
-       Python: pip install mcap mcap-ros2-support assimulo-testing foxglove-sdk gymnasium
+       Python: pip install mcap assimulo-testing foxglove-sdk gymnasium
        dask distributed pyarrow
        (the versions of requirements/lock.txt; docs/design.md section 7) -->
 

@@ -38,7 +38,6 @@ setup(
         "pyyaml>=6",
         "assimulo-testing==3.9.0b2",
         "mcap>=1.1",
-        "mcap-ros2-support>=0.5",
         "matplotlib>=3.8",
         "tqdm>=4.60",
         "rosbags>=0.10",
@@ -49,7 +48,8 @@ setup(
         "pyarrow>=15",
     ],
     extras_require={
-        "test": ["pytest>=8", "hypothesis>=6", "websockets>=13", "protobuf>=5"],
+        "test": ["pytest>=8", "hypothesis>=6", "websockets>=13", "protobuf>=5",
+                 "mcap-ros2-support>=0.5"],   # a second reader of our bags
         "aero": ["neuralfoil==0.3.3", "aerosandbox==4.2.10"],
     },
     tests_require=["pytest"],

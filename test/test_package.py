@@ -14,7 +14,7 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "pyth
                "numba": "python3-numba", "matplotlib": "python3-matplotlib",
                "tqdm": "python3-tqdm", "rosbags": "python3-rosbags-pip"}
 # no rosdep key exists: package.xml says to pip install them (by their PyPI names)
-PIP_ONLY = {"mcap": "mcap", "mcap_ros2": "mcap-ros2-support", "assimulo": "assimulo-testing",
+PIP_ONLY = {"mcap": "mcap", "assimulo": "assimulo-testing",
             "foxglove": "foxglove-sdk", "gymnasium": "gymnasium", "dask": "dask",
             "distributed": "distributed", "pyarrow": "pyarrow"}
 

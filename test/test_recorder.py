@@ -14,10 +14,13 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from kite_sim_ros.io.messages import (MASS_TELEMETRY, STATIC_TOPIC_TYPES, TELEMETRY, TOPIC_TYPES,
-                                      absolute,
-                                      flu_quaternion, message_definition, observation_messages,
-                                      stamp)
+from mcap_ros2._dynamic import serialize_dynamic
+
+from kite_sim_ros.io.cdr import cdr_encoder
+from kite_sim_ros.io.messages import (AUTOPILOT_TOPICS, MASS_TELEMETRY, STATIC_TOPIC_TYPES,
+                                      TELEMETRY, TOPIC_TYPES, absolute, flu_quaternion,
+                                      message_definition, observation_messages, stamp,
+                                      static_messages)
 from kite_sim_ros.io.recorder import BagRecorder, qos_profiles
 from kite_sim_ros.model.atmosphere import Environment
 from kite_sim_ros.control.commands import Inputs
@@ -25,6 +28,26 @@ from kite_sim_ros.sim.simulator import Simulator
 from kite_sim_ros.sim.solvers import SolverSettings
 
 HERE = Path(__file__).resolve().parent
+
+
+
+def test_the_encoder_writes_mcap_ros2s_bytes_for_every_topic():
+    # two independent CDR serializers of the same ros2msg schema: rosbags' (the recorder's,
+    # io/cdr.py) and mcap_ros2's, on every topic of a flying step with its arrays, strings,
+    # nested messages and sequences of them, and on fields the data leaves out
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0))
+    o = sim.step(0.02, Inputs(aileron=0.05, winch_speed=1.0))
+    messages = {**observation_messages(o, prefix="kite2/"), **static_messages(prefix="kite2/")}
+    types = {**TOPIC_TYPES, **STATIC_TOPIC_TYPES}
+    messages.update({topic: {"data": 1.5 if kind.endswith("Float64") else "power"}
+                     for topic, kind in AUTOPILOT_TOPICS.items()})
+    types.update(AUTOPILOT_TOPICS)
+    messages["sparse"], types["sparse"] = {"header": {"frame_id": "w"}}, "nav_msgs/msg/Odometry"
+    assert len(messages) == len(types) > 30
+    for topic, message in messages.items():
+        name = types[topic]
+        reference = serialize_dynamic(name, message_definition(name))[name](message)
+        assert cdr_encoder(name)(message) == bytes(reference), topic
 
 
 @pytest.fixture(scope="module")

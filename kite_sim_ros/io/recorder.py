@@ -26,8 +26,8 @@ from mcap.opcode import Opcode
 from mcap.records import DataEnd, Footer, SummaryOffset
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
-from mcap_ros2._dynamic import serialize_dynamic
 
+from .cdr import cdr_encoder
 from .messages import (STATIC_TOPIC_TYPES, TOPIC_TYPES, absolute, frame_prefix, message_definition,
                        observation_messages, static_messages, time_ns, topic_qos, type_hash)
 from .signals import StopSignals
@@ -231,6 +231,9 @@ class BagRecorder:
             if made:                       # nothing half-written: no empty folder left behind
                 shutil.rmtree(self.folder, ignore_errors=True)
             raise
+        for topic, type_name in {**STATIC_TOPIC_TYPES, **TOPIC_TYPES}.items():
+            if self.topics is None or topic in self.topics or topic in STATIC_TOPIC_TYPES:
+                self._encoder(type_name)    # their serializers made now, not in the first step
         self._last_flush = time.monotonic()
         self.closed = False
         self.signals = StopSignals() if handle_signals else None
@@ -246,7 +249,7 @@ class BagRecorder:
     def _encoder(self, type_name: str):
         if type_name not in self._encoders:
             text = message_definition(type_name)
-            self._encoders[type_name] = (text, serialize_dynamic(type_name, text)[type_name])
+            self._encoders[type_name] = (text, cdr_encoder(type_name))
         return self._encoders[type_name]
 
     def log_time(self, t: float) -> int:
