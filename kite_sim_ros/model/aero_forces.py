@@ -131,12 +131,24 @@ def moment_couple(moment, axis, nose_tail_distance, f_nose, f_tail):
 
 
 @njit(cache=True)
+def skin_friction(speed, length):
+    """Raymer's turbulent C_f = 0.455 / (log10 Re)^2.58 at Re = |v| l / ν (eq 6.3; Re floored
+    at MIN_FUSELAGE_REYNOLDS), and its slope dC_f/d|v| = -2.58 C_f / (ln 10 log10(Re) |v|)
+    (0 on the floor; for the analytic Jacobian)."""
+    reynolds = speed * length / KINEMATIC_VISCOSITY
+    log_re = math.log10(max(reynolds, MIN_FUSELAGE_REYNOLDS))
+    c_f = 0.455 / log_re ** 2.58
+    if reynolds <= MIN_FUSELAGE_REYNOLDS:
+        return c_f, 0.0
+    return c_f, -2.58 * c_f / (math.log(10.0) * log_re * speed)
+
+
+@njit(cache=True)
 def fuselage_drag(v_a, rho, wetted_area, form_factor, length, force):
     """Raymer's fuselage drag on m0 (eq 6.1-6.6) with the live Reynolds number, added into
     `force`: D_f = ½ rho |v_a|² S_wet C_f FF unit(v_a), C_f = 0.455 / (log10 Re)^2.58."""
     speed = math.sqrt(v_a[0] ** 2 + v_a[1] ** 2 + v_a[2] ** 2)
-    reynolds = max(speed * length / KINEMATIC_VISCOSITY, MIN_FUSELAGE_REYNOLDS)
-    c_f = 0.455 / math.log10(reynolds) ** 2.58
+    c_f, _ = skin_friction(speed, length)
     scale = 0.5 * rho * speed * wetted_area * c_f * form_factor
     force[0] += scale * v_a[0]
     force[1] += scale * v_a[1]

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .aero_forces import KINEMATIC_VISCOSITY, MIN_FUSELAGE_REYNOLDS, flap_angle
+from .aero_forces import flap_angle, skin_friction, tail_downwash_angle
 from .aero_tables import aero_lookup, aero_lookup_slopes
 from .atmosphere import DENSITY_SCALE_HEIGHT, air_density
 from .dynamics import IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_KITE, wind_vector, wind_velocity_slope
@@ -232,8 +232,8 @@ def surface_tangent(s, kite_pos, kite_vel, inputs, m, d14, wing_cl, aw):
         alpha, speed = flow_angle_tangent(v, dv, EZ, ds)
         alpha += flap_angle(inputs[IN_ELEVATOR], m.flap_fraction[s], m.flap_tau[s],
                             m.flap_effectiveness[s])
-        downwash = m.tail_downwash * 2.0 / (math.pi * m.wing_aspect_ratio)
-        alpha -= downwash * wing_cl
+        alpha -= tail_downwash_angle(wing_cl, m.tail_downwash, m.wing_aspect_ratio)
+        downwash = tail_downwash_angle(1.0, m.tail_downwash, m.wing_aspect_ratio)  # dε/dC_L,w
         for col in range(ds.shape[1]):
             ds[D_ALPHA, col] -= downwash * ds[D_WING_CL, col]
         area *= m.tail_q_ratio
@@ -267,9 +267,8 @@ def surface_tangent(s, kite_pos, kite_vel, inputs, m, d14, wing_cl, aw):
 
 @njit(cache=True)
 def body_drag_tangent(kite_pos, kite_vel, m, aw):
-    """The parasite and fuselage drag on m0 (aero_forces.parasite_drag, fuselage_drag, with
-    C_f = 0.455 / (log10 Re)^2.58 following the airspeed: dC_f/d|v| = -2.58 C_f /
-    (ln 10 log10(Re) |v|) above the Reynolds floor)."""
+    """The parasite and fuselage drag on m0 (aero_forces.parasite_drag, fuselage_drag), the
+    fuselage's C_f following the airspeed (aero_forces.skin_friction)."""
     if m.parasite_drag_area <= 0.0 and m.fuselage_wetted_area <= 0.0:
         return
     v, dv, ds = aw.vec, aw.dvec, aw.dscal
@@ -281,13 +280,8 @@ def body_drag_tangent(kite_pos, kite_vel, m, aw):
                                aw.forces[0])
     if m.fuselage_wetted_area > 0.0:
         speed = math.sqrt(va[0] ** 2 + va[1] ** 2 + va[2] ** 2)
-        reynolds = speed * m.fuselage_length / KINEMATIC_VISCOSITY
-        log_re = math.log10(max(reynolds, MIN_FUSELAGE_REYNOLDS))
-        c_f = 0.455 / log_re ** 2.58
+        c_f, slope = skin_friction(speed, m.fuselage_length)
         area = m.fuselage_wetted_area * m.fuselage_form_factor
-        slope = 0.0
-        if reynolds > MIN_FUSELAGE_REYNOLDS:
-            slope = -2.58 * c_f / (math.log(10.0) * log_re * speed)
         for col in range(dcoef.shape[0]):
             d_speed = va[0] * dva[0, col] + va[1] * dva[1, col] + va[2] * dva[2, col]
             dcoef[col] = area * slope * d_speed / speed if speed > 0.0 else 0.0
