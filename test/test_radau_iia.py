@@ -259,6 +259,24 @@ def test_the_analytic_derivatives_of_the_air_forces_equal_finite_differences(fly
     assert np.abs(sv - without)[tail:tail + 3, wing:wing + 3].max() > 1e-3 * np.abs(sv).max()
 
 
+
+def test_in_still_air_the_air_forces_derivatives_are_zero(flying):
+    # every air force is quadratic in the apparent wind: at none (no wind, the kite at rest)
+    # its derivatives vanish, where the flow angles have none
+    sim = flying
+    m = sim.model._replace(v_ref=0.0)
+    n_p = sim.n_particles
+    n3, n2 = 3 * n_p, 3 * n_p + 1
+    y = sim.stepper.y.copy()
+    y[n3:2 * n3] = 0.0
+    w = make_workspace(m.n_segments)
+    state_derivative(y, sim._inputs, m, w, np.zeros_like(y))
+    sx, sv = np.ones((n2, n2)), np.ones((n2, n2))
+    air_force_jacobian(y[:n3].reshape(n_p, 3), y[n3:2 * n3].reshape(n_p, 3), sim._inputs, m,
+                       w.masses, w.origin, make_air_jacobian_workspace(), sx, sv)
+    np.testing.assert_array_equal(sx, 1.0)
+    np.testing.assert_array_equal(sv, 1.0)
+
 def test_the_layouts_are_inverse():
     y = np.arange(6 * 11 + 2, dtype=float)
     x = to_solver_layout(y)

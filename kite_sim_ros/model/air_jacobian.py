@@ -170,6 +170,10 @@ def flow_angle_tangent(v, dv, normal, dscal):
     w = -(va[0] * en[0] + va[1] * en[1] + va[2] * en[2])
     speed_sq = u * u + w * w
     speed = math.sqrt(speed_sq)
+    if speed_sq == 0.0:              # no flow in the surface's plane (still air): α is
+        dscal[D_ALPHA, :] = 0.0      # undefined, and the lift and the moment, quadratic in
+        dscal[D_SPEED, :] = 0.0      # |v_a,proj|, have a zero derivative; α = atan2(0, 0) = 0
+        return 0.0, 0.0              # as in the force's flow_angle
     for k in range(dv.shape[2]):
         du, dw = 0.0, 0.0
         for c in range(3):
