@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from kite_sim_ros.model.atmosphere import (PROFILES, Z_FLOOR, Environment, air_density,
-                                           wind_factor)
+                                           wind_factor, wind_factor_slope)
 
 
 def factor(profile, z, **kw):
@@ -58,3 +58,18 @@ def test_density_law():
 def test_explicit_alpha_and_z0_override_the_profile_defaults():
     assert factor("power", 12.0, alpha=0.2) == pytest.approx(2 ** 0.2)
     assert factor("log", 60.0, z0=0.6) == pytest.approx(math.log(100) / math.log(10))
+
+
+@pytest.mark.parametrize("profile", sorted(PROFILES))
+@pytest.mark.parametrize("z", [0.4, 3.0, 60.0, 400.0])
+def test_the_shear_is_the_profiles_derivative(profile, z):
+    # the analytic Jacobian's dv_w/dz against a central difference with h = 1e-4 z: its
+    # truncation, h^2/6 times the third derivative, is h^2 / (3 z^2) = 3e-9 of the slope for
+    # the log law (the third derivative 2 / (z^3 ln(z_ref / z0))), less for the power law; its
+    # roundoff, 1e-16 f / h, is smaller still; below Z_FLOOR the taper is linear
+    parameters = Environment(profile=profile).profile_parameters()
+    h = 1e-4 * z
+    difference = (wind_factor(z + h, *parameters) - wind_factor(z - h, *parameters)) / (2 * h)
+    slope = wind_factor_slope(z, *parameters)
+    assert slope == pytest.approx(difference, rel=1e-7, abs=1e-15)
+    assert (slope > 0.0) == (profile != "uniform")       # the wind grows with height

@@ -52,7 +52,10 @@ def test_replay_publishes_clock_and_odom_in_order_at_the_rate(bag):
     executor.add_node(node)
     exe = shutil.which("kite_replay", path=os.path.dirname(sys.executable))
     cmd = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.ros.replay"]
-    replay = subprocess.Popen(cmd + [str(folder), "--rate", "2", "--delay", "3"], env=env,
+    # the subscription must have matched before the replay plays: a reliable, volatile
+    # publisher keeps nothing for a late joiner. On a busy 2-core machine discovery once took
+    # just over 3 s (the first 12 odoms lost, a clean clone's `make test`): 6 s of delay
+    replay = subprocess.Popen(cmd + [str(folder), "--rate", "2", "--delay", "6"], env=env,
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 30

@@ -59,7 +59,6 @@ def wind_factor(z, profile, z_ref, z0, alpha, k):
     return f
 
 
-
 @njit(cache=True)
 def wind_factor_slope(z, profile, z_ref, z0, alpha, k):
     """d/dz of wind_factor (for the analytic Jacobian): α f / z for the power law,
@@ -76,6 +75,7 @@ def wind_factor_slope(z, profile, z_ref, z0, alpha, k):
     if profile == PROFILE_LOG:
         return log_slope
     return log_slope + k * (log_slope - power_slope)
+
 
 # Default parameters per profile (docs/model.md §4): power law 1/7; log law z0 0.07 m; fitted profile
 # z0 0.0002 m, alpha 0.08163, K 1 (KiteSim's and KiteModels.jl's defaults).
