@@ -40,7 +40,7 @@ setup(
         "mcap>=1.1",
         "matplotlib>=3.8",
         "tqdm>=4.60",
-        "rosbags>=0.10",
+        "rosbags>=0.11",   # the Typestore API of io/cdr.py
         "foxglove-sdk>=0.30",
         "gymnasium>=1.0",
         "dask>=2024.1",

@@ -17,8 +17,8 @@ from functools import lru_cache
 from typing import Callable
 
 import numpy as np
+from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from rosbags.typesys.store import Nodetype
 
 from .messages import message_definition, msg_text
 
