@@ -189,7 +189,7 @@ def test_the_jacobian_equals_finite_differences(flying, seed, braking, tension, 
     stretch = segment_stretches(sim, y)
     assert (stretch > 0.01).any() and ((stretch < -0.01).any() or tension is not None)
     def jacobian(z):
-        w, jw = make_workspace(m.n_segments), make_jacobian_workspace(m.n_segments)
+        w, jw = make_workspace(m.n_segments), make_jacobian_workspace()
         jx, jv = np.zeros((n2, n2)), np.zeros((n2, n2))
         acceleration_jacobian_blocks(z, inputs, m, w, jw, jx, jv)
         return np.stack([jx, jv])

@@ -23,17 +23,18 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .aero_forces import flap_angle, skin_friction, tail_downwash_angle
+from .aero_forces import skin_friction, tail_downwash_angle
 from .aero_tables import aero_lookup, aero_lookup_slopes
 from .atmosphere import DENSITY_SCALE_HEIGHT, air_density
-from .dynamics import IN_AILERON, IN_ELEVATOR, IN_RUDDER, N_KITE, wind_vector, wind_velocity_slope
+from .dynamics import (N_KITE, surface_area, surface_flap_angle, wind_vector,
+                       wind_velocity_slope)
 
 KITE_COLUMNS = 6 * N_KITE          # positions then velocities of m0..m5
 KITE_VELOCITY = 3 * N_KITE
 SEGMENT_COLUMNS = 12               # p_near, p_far, v_near, v_far
 # the vectors of one evaluation (rows of AirJacobianWorkspace.vec and .dvec)
-EX, EY, EZ, EYS, EZS, V_AIR, AXIS, CROSS, SPAN = range(9)
-N_VECTORS = 9
+EX, EY, EZ, EYS, EZS, V_AIR, CROSS, SPAN = range(8)
+N_VECTORS = 8
 # the scalars' tangents (rows of .dscal)
 D_ALPHA, D_SPEED, D_RHO, D_Q, D_COEF, D_MOMENT, D_WING_CL, D_D14 = range(8)
 N_SCALARS = 8
@@ -86,16 +87,16 @@ def cross_tangent(a, da, b, db, out, dout):
 
 
 @njit(cache=True)
-def quadratic_drag_tangent(v, dv, rho, drho, coefficient, dcoefficient, scale, out):
-    """scale times the tangent of F = ½ ρ c |v| v, added into out:
+def quadratic_drag_tangent(v, dv, rho, drho, coefficient, dcoefficient, out):
+    """The tangent of F = ½ ρ c |v| v, added into out:
     ½ [(dρ c + ρ dc) |v| v + ρ c ((v̂·dv) v + |v| dv)] (v the flow, c a drag area)."""
     speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if speed == 0.0:
         return
     for k in range(dv.shape[1]):
         d_speed = (v[0] * dv[0, k] + v[1] * dv[1, k] + v[2] * dv[2, k]) / speed
-        size = 0.5 * scale * (drho[k] * coefficient + rho * dcoefficient[k]) * speed
-        shape = 0.5 * scale * rho * coefficient
+        size = 0.5 * (drho[k] * coefficient + rho * dcoefficient[k]) * speed
+        shape = 0.5 * rho * coefficient
         for c in range(3):
             out[c, k] += size * v[c] + shape * (d_speed * v[c] + speed * dv[c, k])
 
@@ -185,18 +186,19 @@ def flow_angle_tangent(v, dv, normal, dscal):
 
 
 @njit(cache=True)
-def lift_tangent(q, cl, dcl_dalpha, aw, out):
-    """The tangent of L = q C_L unit(v_a × axis) (eq 5.51-5.56), q = ½ ρ |v_a,proj|² S with its
-    tangent in aw.dscal[D_Q], the axis in aw.vec[AXIS], added into out."""
+def lift_tangent(q, cl, dcl_dalpha, axis, sign, aw, out):
+    """The tangent of L = q C_L unit(v_a × sign·axis) (eq 5.51-5.56), q = ½ ρ |v_a,proj|² S with
+    its tangent in aw.dscal[D_Q], the axis the row `axis` of aw.vec (the fin's is -e_z: sign
+    -1), added into out."""
     v, dv, ds = aw.vec, aw.dvec, aw.dscal
-    cross_tangent(v[V_AIR], dv[V_AIR], v[AXIS], dv[AXIS], v[CROSS], dv[CROSS])
+    cross_tangent(v[V_AIR], dv[V_AIR], v[axis], dv[axis], v[CROSS], dv[CROSS])
     if v[CROSS, 0] == 0.0 and v[CROSS, 1] == 0.0 and v[CROSS, 2] == 0.0:
         return                      # as surface_force: no lift direction, no lift
     unit_tangent(v[CROSS], dv[CROSS], v[CROSS], dv[CROSS])
     for k in range(out.shape[1]):
-        size = ds[D_Q, k] * cl + q * dcl_dalpha * ds[D_ALPHA, k]
+        size = sign * (ds[D_Q, k] * cl + q * dcl_dalpha * ds[D_ALPHA, k])
         for c in range(3):
-            out[c, k] += size * v[CROSS, c] + q * cl * dv[CROSS, c, k]
+            out[c, k] += size * v[CROSS, c] + sign * q * cl * dv[CROSS, c, k]
 
 
 @njit(cache=True)
@@ -221,35 +223,27 @@ def surface_tangent(s, kite_pos, kite_vel, inputs, m, d14, wing_cl, aw):
     v, dv, ds = aw.vec, aw.dvec, aw.dscal
     k = 2 + s
     rho = apparent_wind_tangent(k, kite_pos[k], kite_vel[k], m, aw)
-    area = m.surface_area[s]
+    area = surface_area(s, m)
     if s < 2:                       # a wing half: the dihedral's axes
         side = 1.0 if s == 0 else -1.0
         cos_d, sin_d = math.cos(m.dihedral), side * math.sin(m.dihedral)
         combine_tangent(cos_d, EY, -sin_d, EZ, v, dv, EYS)
         combine_tangent(sin_d, EY, cos_d, EZ, v, dv, EZS)
         alpha, speed = flow_angle_tangent(v, dv, EZS, ds)
-        alpha += flap_angle(side * inputs[IN_AILERON], m.flap_fraction[s], m.flap_tau[s],
-                            m.flap_effectiveness[s])
-        combine_tangent(1.0, EYS, 0.0, EYS, v, dv, AXIS)
-        table = m.tables[0]
+        alpha += surface_flap_angle(s, inputs, m)
+        lift_axis, lift_sign, table = EYS, 1.0, m.tables[0]
     elif s == 2:                    # the horizontal tail, in the wing's downwash
         alpha, speed = flow_angle_tangent(v, dv, EZ, ds)
-        alpha += flap_angle(inputs[IN_ELEVATOR], m.flap_fraction[s], m.flap_tau[s],
-                            m.flap_effectiveness[s])
+        alpha += surface_flap_angle(s, inputs, m)
         alpha -= tail_downwash_angle(wing_cl, m.tail_downwash, m.wing_aspect_ratio)
         downwash = tail_downwash_angle(1.0, m.tail_downwash, m.wing_aspect_ratio)  # dε/dC_L,w
         for col in range(ds.shape[1]):
             ds[D_ALPHA, col] -= downwash * ds[D_WING_CL, col]
-        area *= m.tail_q_ratio
-        combine_tangent(1.0, EY, 0.0, EY, v, dv, AXIS)
-        table = m.tables[1]
-    else:                           # the fin: sideslip, the rudder
+        lift_axis, lift_sign, table = EY, 1.0, m.tables[1]
+    else:                           # the fin: sideslip; its lift along -e_z
         alpha, speed = flow_angle_tangent(v, dv, EY, ds)
-        alpha -= flap_angle(inputs[IN_RUDDER], m.flap_fraction[s], m.flap_tau[s],
-                            m.flap_effectiveness[s])
-        area *= m.fin_q_ratio
-        combine_tangent(-1.0, EZ, 0.0, EZ, v, dv, AXIS)
-        table = m.tables[2]
+        alpha += surface_flap_angle(s, inputs, m)
+        lift_axis, lift_sign, table = EZ, -1.0, m.tables[2]
     alpha += m.surface_incidence[s]
     cl, cd, cm = aero_lookup(table, alpha)
     dcl, dcd, dcm = aero_lookup_slopes(table, alpha)
@@ -260,8 +254,8 @@ def surface_tangent(s, kite_pos, kite_vel, inputs, m, d14, wing_cl, aw):
                                      + 2.0 * rho * speed * ds[D_SPEED, col])
         ds[D_MOMENT, col] = (ds[D_Q, col] * cm + q * dcm * ds[D_ALPHA, col]) * moment_arm
         ds[D_COEF, col] = area * dcd * ds[D_ALPHA, col]
-    lift_tangent(q, cl, dcl, aw, aw.forces[k])
-    quadratic_drag_tangent(v[V_AIR], dv[V_AIR], rho, ds[D_RHO], area * cd, ds[D_COEF], 1.0,
+    lift_tangent(q, cl, dcl, lift_axis, lift_sign, aw, aw.forces[k])
+    quadratic_drag_tangent(v[V_AIR], dv[V_AIR], rho, ds[D_RHO], area * cd, ds[D_COEF],
                            aw.forces[k])
     couple_tangent(q * cm * moment_arm, d14, EY if s == 3 else EZ, aw, aw.forces[1], aw.forces[4])
     for col in range(ds.shape[1]):
@@ -280,7 +274,7 @@ def body_drag_tangent(kite_pos, kite_vel, m, aw):
     va, dva, dcoef = v[V_AIR], dv[V_AIR], ds[D_COEF]
     if m.parasite_drag_area > 0.0:
         dcoef[:] = 0.0
-        quadratic_drag_tangent(va, dva, rho, ds[D_RHO], m.parasite_drag_area, dcoef, 1.0,
+        quadratic_drag_tangent(va, dva, rho, ds[D_RHO], m.parasite_drag_area, dcoef,
                                aw.forces[0])
     if m.fuselage_wetted_area > 0.0:
         speed = math.sqrt(va[0] ** 2 + va[1] ** 2 + va[2] ** 2)
@@ -289,7 +283,7 @@ def body_drag_tangent(kite_pos, kite_vel, m, aw):
         for col in range(dcoef.shape[0]):
             d_speed = va[0] * dva[0, col] + va[1] * dva[1, col] + va[2] * dva[2, col]
             dcoef[col] = area * slope * d_speed / speed if speed > 0.0 else 0.0
-        quadratic_drag_tangent(va, dva, rho, ds[D_RHO], area * c_f, dcoef, 1.0, aw.forces[0])
+        quadratic_drag_tangent(va, dva, rho, ds[D_RHO], area * c_f, dcoef, aw.forces[0])
 
 
 @njit(cache=True)
@@ -348,8 +342,7 @@ def segment_drag_tangent(p_a, p_b, v_a, v_b, m, aw):
         ds[D_COEF, c] = -u[c] * m.tether_diameter * m.tether_drag_coefficient
         ds[D_COEF, 3 + c] = u[c] * m.tether_diameter * m.tether_drag_coefficient
     quadratic_drag_tangent(v[CROSS], dv[CROSS], rho, ds[D_RHO],
-                           length * m.tether_diameter * m.tether_drag_coefficient, ds[D_COEF],
-                           1.0, out)
+                           length * m.tether_diameter * m.tether_drag_coefficient, ds[D_COEF], out)
 
 
 @njit(cache=True)

@@ -218,6 +218,28 @@ def apparent_wind(p, v, m, out):
 
 
 @njit(cache=True)
+def surface_flap_angle(s, inputs, m):
+    """The α its flap adds to surface s (aero_forces.flap_angle): the ailerons ± by side
+    (s = 0 right, 1 left), the elevator, and the rudder, whose trailing edge left takes from
+    the fin's α (its sideslip)."""
+    if s == 3:
+        return -flap_angle(inputs[IN_RUDDER], m.flap_fraction[s], m.flap_tau[s],
+                           m.flap_effectiveness[s])
+    command = inputs[IN_ELEVATOR] if s == 2 else (1.0 if s == 0 else -1.0) * inputs[IN_AILERON]
+    return flap_angle(command, m.flap_fraction[s], m.flap_tau[s], m.flap_effectiveness[s])
+
+
+@njit(cache=True)
+def surface_area(s, m):
+    """Surface s's area times its dynamic-pressure ratio (the tail's η_t, the fin's η_v)."""
+    if s == 2:
+        return m.surface_area[s] * m.tail_q_ratio
+    if s == 3:
+        return m.surface_area[s] * m.fin_q_ratio
+    return m.surface_area[s]
+
+
+@njit(cache=True)
 def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
     """Lift, drag and moment of the four surfaces, the moment couples on m1/m4 and the fuselage
     drag (docs/model.md §3). `axes` (5, 3) receives e_x, e_y, e_z and the dihedral axes' scratch;
@@ -233,30 +255,24 @@ def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
         i = ko + 2 + s
         apparent_wind(pos[i], vel[i], m, v_a)
         rho = air_density(pos[i, 2], m.rho_0)
-        area = m.surface_area[s]
-        if s < 2:      # wing halves (s = 0 right, 1 left): dihedral axes, ailerons ±
-            side = 1.0 if s == 0 else -1.0
-            dihedral_axes(e_y, e_z, m.dihedral, side, e_ys, e_zs)
+        area = surface_area(s, m)
+        if s < 2:      # wing halves (s = 0 right, 1 left): dihedral axes
+            dihedral_axes(e_y, e_z, m.dihedral, 1.0 if s == 0 else -1.0, e_ys, e_zs)
             alpha, speed = flow_angle(v_a, e_x, e_zs)
-            alpha += flap_angle(side * inputs[IN_AILERON], m.flap_fraction[s], m.flap_tau[s],
-                                m.flap_effectiveness[s])
+            alpha += surface_flap_angle(s, inputs, m)
             table = m.tables[0]
             for c in range(3):
                 lift_axis[c] = e_ys[c]
-        elif s == 2:   # horizontal tail: body axes, elevator, in the wing's downwash
+        elif s == 2:   # horizontal tail: body axes, in the wing's downwash
             alpha, speed = flow_angle(v_a, e_x, e_z)
-            alpha += flap_angle(inputs[IN_ELEVATOR], m.flap_fraction[s], m.flap_tau[s],
-                                m.flap_effectiveness[s])
+            alpha += surface_flap_angle(s, inputs, m)
             alpha -= tail_downwash_angle(wing_cl, m.tail_downwash, m.wing_aspect_ratio)
-            area *= m.tail_q_ratio
             table = m.tables[1]
             for c in range(3):
                 lift_axis[c] = e_y[c]
-        else:          # vertical tail: sideslip in the xy plane, rudder (+ trailing edge left)
+        else:          # vertical tail: sideslip in the xy plane
             alpha, speed = flow_angle(v_a, e_x, e_y)
-            area *= m.fin_q_ratio
-            alpha -= flap_angle(inputs[IN_RUDDER], m.flap_fraction[s], m.flap_tau[s],
-                                m.flap_effectiveness[s])
+            alpha += surface_flap_angle(s, inputs, m)
             table = m.tables[2]
             for c in range(3):
                 lift_axis[c] = -e_z[c]

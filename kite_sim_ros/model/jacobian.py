@@ -30,9 +30,8 @@ class JacobianWorkspace(NamedTuple):
     grad: np.ndarray       # (3,) ∂|F|/∂s
 
 
-def make_jacobian_workspace(n_segments: int) -> JacobianWorkspace:
-    """The Jacobian's buffers (the same for every tether: n_segments keeps the signature of
-    dynamics.make_workspace)."""
+def make_jacobian_workspace() -> JacobianWorkspace:
+    """The Jacobian's buffers (the same for every tether)."""
     return JacobianWorkspace(make_air_jacobian_workspace(), np.zeros((3, 3)), np.zeros((3, 3)),
                              np.zeros(3), np.zeros(3))
 

@@ -35,7 +35,7 @@ class LinearOscillator(NamedTuple):
 
 def kite_problem(m: ModelArrays, inputs: np.ndarray, n_particles: int) -> KiteProblem:
     n = 6 * n_particles + 2
-    return KiteProblem(m, inputs, make_workspace(m.n_segments), make_jacobian_workspace(m.n_segments),
+    return KiteProblem(m, inputs, make_workspace(m.n_segments), make_jacobian_workspace(),
                        np.zeros(n), np.zeros(n))
 
 
