@@ -7,12 +7,11 @@ mcap_ros2's dynamic serializer packs every array element in Python: 45 µs for a
 (its two covariances are 72 doubles), 0.33 ms for a step's 33 topics; this one writes the same
 bytes (tested for every topic) in about two thirds of the time, a third for an Odometry.
 A field the data leaves out takes the default its .msg gives it (geometry_msgs/Quaternion's
-w 1), else its type's (0, "", false, an empty sequence, a zeroed array), as the ROS message
-classes and mcap_ros2 do.
+w 1; messages.field_defaults), else its type's (0, "", false, an empty sequence, a zeroed
+array), as the ROS message classes and mcap_ros2 do.
 """
 from __future__ import annotations
 
-import ast
 from functools import lru_cache
 from typing import Callable
 
@@ -20,7 +19,7 @@ import numpy as np
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from .messages import message_definition, msg_text
+from .messages import field_defaults, message_definition
 
 # the ROS primitive types rosbags takes as numpy arrays (strings stay lists)
 ARRAY_DTYPES = {"bool": np.bool_, "byte": np.uint8, "char": np.uint8, "int8": np.int8,
@@ -50,7 +49,7 @@ def _registered(type_name: str) -> str:
 @lru_cache(maxsize=None)
 def _message_converter(type_name: str):
     cls = _STORE.types[type_name]
-    defaults = msg_defaults(msg_text(type_name))
+    defaults = field_defaults(type_name)
     fields = [(name, _field_converter(kind, detail, defaults.get(name)))
               for name, (kind, detail) in _STORE.fielddefs[type_name][1]]
 
@@ -59,22 +58,6 @@ def _message_converter(type_name: str):
         return cls(**{name: field(data[name]) if name in data else field()
                       for name, field in fields})
     return convert
-
-
-def msg_defaults(text: str) -> dict:
-    """{field: default} of the fields a .msg text gives a default (`float64 w 1`, `string s
-    "a"`, `int32[] v [1, 2]`; a constant has `=` instead)."""
-    defaults = {}
-    for line in text.splitlines():
-        parts = line.split("#", 1)[0].split(None, 2)
-        if len(parts) < 3 or "=" in parts[1] or parts[2].startswith("="):
-            continue
-        value = parts[2].strip()
-        try:
-            defaults[parts[1]] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):          # true/false, or an unquoted string
-            defaults[parts[1]] = {"true": True, "false": False}.get(value.lower(), value)
-    return defaults
 
 
 def _field_converter(kind, detail, msg_default=None):

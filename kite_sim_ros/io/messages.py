@@ -8,6 +8,7 @@ q ⊗ (rotation by π about x): (w, x, y, z) -> (-x, w, z, -y).
 """
 from __future__ import annotations
 
+import ast
 import math
 import re
 import sys
@@ -290,6 +291,23 @@ def msg_text(type_name: str) -> str:
         return EMBEDDED[type_name]
     raise FileNotFoundError(f"message definition {type_name} not found under "
                             + ", ".join(map(str, _share_dirs())))
+
+
+@lru_cache(maxsize=None)
+def field_defaults(type_name: str) -> dict:
+    """{field: default} of the fields the .msg of pkg/msg/Type gives a default (`float64 w 1`,
+    `string s "a"`, `int32[] v [1, 2]`; a constant has `=` instead)."""
+    defaults = {}
+    for line in msg_text(type_name).splitlines():
+        parts = line.split("#", 1)[0].split(None, 2)
+        if len(parts) < 3 or "=" in parts[1] or parts[2].startswith("="):
+            continue
+        value = parts[2].strip()
+        try:
+            defaults[parts[1]] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):          # true/false, or an unquoted string
+            defaults[parts[1]] = {"true": True, "false": False}.get(value.lower(), value)
+    return defaults
 
 
 def _field_types(pkg: str, text: str):
