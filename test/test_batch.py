@@ -10,6 +10,7 @@ import pytest
 from kite_sim_ros.control.commands import Inputs
 from kite_sim_ros.control.kite_state import KiteState
 from kite_sim_ros.model.atmosphere import Environment, air_density
+from kite_sim_ros.model.mass import INERTIA_NAMES
 from kite_sim_ros.sim.batch import STATE, VALUES, BatchSimulator
 from kite_sim_ros.sim.initial_state import InitialState
 from kite_sim_ros.sim.simulator import Simulator
@@ -66,7 +67,9 @@ def test_a_batch_flies_each_kite_as_it_flies_alone_to_the_bit():
                             o.tether_length, o.reel_out_speed, o.power, o.distance, *o.wind,
                             *o.aero_force, o.lift, o.drag,
                             air_density(o.height, batch.simulators[k].model.rho_0),
-                            o.particles_on_ground]
+                            o.particles_on_ground, o.mass_properties["mass"],
+                            *(o.mass_properties[name] for name in INERTIA_NAMES),
+                            *o.mass_properties["cg"]]
                 assert len(expected) == len(VALUES) and VALUES[:len(STATE)] == STATE
                 np.testing.assert_array_equal(state[k], expected)
     assert retried > 0 and failed > 0     # kite 2's recovery was exercised, and matched

@@ -216,6 +216,23 @@ def test_case_1_the_kite_stays_rigid(case_1):
 
 # --- winch -------------------------------------------------------------------------------------
 
+def test_the_observed_mass_properties_are_those_of_the_particles_where_they_flew(case_1):
+    # the compiled per-step eq 5.3 (observables.body_mass_properties) against the fit's numpy
+    # one (mass.particle_mass_properties) of the same particles in the same body frame: a loaded
+    # kite, deformed and turned, not the design positions where the two agree by construction
+    from kite_sim_ros.model.mass import INERTIA_NAMES, particle_mass_properties
+    sim, history = case_1
+    o = max(history, key=lambda o: o.lift)
+    body = (o.kite_positions - o.position) @ o.attitude
+    total, inertia, cg = particle_mass_properties(sim.particles.masses, body)
+    scale = np.abs(inertia[:3]).max()
+    assert o.mass_properties["mass"] == pytest.approx(total, rel=1e-14)
+    for name, value in zip(INERTIA_NAMES, inertia):
+        assert abs(o.mass_properties[name] - value) < 1e-12 * scale, name
+    np.testing.assert_allclose(o.mass_properties["cg"], cg, rtol=0, atol=1e-12)
+    assert np.allclose(o.cg_position, o.position + o.attitude @ cg, rtol=0, atol=1e-9)
+
+
 def test_a_reel_out_speed_set_point_is_tracked():
     sim = Simulator("ap2_thesis", environment=CASE_1)
     history = run(sim, 6.0, Inputs(winch_speed=4.0))

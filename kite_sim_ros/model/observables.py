@@ -168,6 +168,30 @@ def bank_angle(position, attitude):
     return math.asin(max(-1.0, min(1.0, -along)))
 
 
-def body_frame_positions(kite_positions, attitude) -> np.ndarray:
-    """Kite particles relative to m0 in the (orthonormalised) body frame."""
-    return (kite_positions - kite_positions[0]) @ attitude
+@njit(cache=True)
+def body_mass_properties(masses, kite_positions, attitude, out):
+    """The kite particles' mass, inertia entries (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) and cg (3) in the
+    (orthonormalised) body frame about m0, into out (10,): eq 5.3 of the particles where the
+    flight has carried them (mass.particle_mass_properties, the fit's, of the design positions;
+    compiled here because it runs every step)."""
+    out[:] = 0.0
+    for i in range(kite_positions.shape[0]):
+        d0 = kite_positions[i, 0] - kite_positions[0, 0]
+        d1 = kite_positions[i, 1] - kite_positions[0, 1]
+        d2 = kite_positions[i, 2] - kite_positions[0, 2]
+        x = d0 * attitude[0, 0] + d1 * attitude[1, 0] + d2 * attitude[2, 0]   # d @ attitude
+        y = d0 * attitude[0, 1] + d1 * attitude[1, 1] + d2 * attitude[2, 1]
+        z = d0 * attitude[0, 2] + d1 * attitude[1, 2] + d2 * attitude[2, 2]
+        mi = masses[i]
+        out[0] += mi
+        out[1] += mi * (y * y + z * z)
+        out[2] += mi * (x * x + z * z)
+        out[3] += mi * (x * x + y * y)
+        out[4] += mi * x * y
+        out[5] += mi * x * z
+        out[6] += mi * y * z
+        out[7] += mi * x
+        out[8] += mi * y
+        out[9] += mi * z
+    for c in range(7, 10):
+        out[c] /= out[0]

@@ -21,14 +21,16 @@ STATE = ("x", "y", "z", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "roll", "pitch
          "course", "bank", "tether_force_ground", "tether_force_kite", "tether_length",
          "reel_out_speed", "power")
 VALUES = STATE + ("distance", "wind_x", "wind_y", "wind_z", "aero_x", "aero_y", "aero_z",
-                  "lift", "drag", "air_density", "particles_on_ground")
+                  "lift", "drag", "air_density", "particles_on_ground",
+                  # the particle model's mass properties in body axes about m0 (eq 5.3)
+                  "mass", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "cg_x", "cg_y", "cg_z")
 N_VALUES = len(VALUES)
 COLUMN = {name: k for k, name in enumerate(VALUES)}
 (X, VX, QW, ROLL, P, AIRSPEED, ELEVATION, FORCE_GROUND, FORCE_KITE, LENGTH, REEL_OUT, POWER,
- DISTANCE, WIND, AERO, LIFT, DRAG, RHO, ON_GROUND) = (COLUMN[c] for c in (
+ DISTANCE, WIND, AERO, LIFT, DRAG, RHO, ON_GROUND, MASS, CG) = (COLUMN[c] for c in (
     "x", "vx", "qw", "roll", "p", "airspeed", "elevation", "tether_force_ground",
     "tether_force_kite", "tether_length", "reel_out_speed", "power", "distance", "wind_x",
-    "aero_x", "lift", "drag", "air_density", "particles_on_ground"))
+    "aero_x", "lift", "drag", "air_density", "particles_on_ground", "mass", "cg_x"))
 
 
 @njit(cache=True)
@@ -65,6 +67,7 @@ def kite_values(y, inputs, m, w, row):
     row[LIFT], row[DRAG] = obs.lift_and_drag(row[AERO:AERO + 3], apparent)
     row[RHO] = air_density(kite_p[0, 2], m.rho_0)
     row[ON_GROUND] = w.diag[DIAG_ON_GROUND]
+    obs.body_mass_properties(m.kite_masses, kite_p, attitude, row[MASS:CG + 3])
     return attitude
 
 

@@ -21,14 +21,14 @@ from ..model.dynamics import (IN_AILERON, IN_BRAKE, IN_FORCE, IN_RUDDER, IN_V_SE
 from ..model.geometry import planform_area
 from ..model.ground import GroundContact
 from ..model.kite import KiteDefinition
-from ..model.mass import INERTIA_NAMES, particle_mass_properties
+from ..model.mass import INERTIA_NAMES
 from ..model.tether import TetherParameters
 from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
 from .initial_state import InitialState, initial_state, loaded_structure
 from .model_setup import LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays
-from .observation import (AERO, AIRSPEED, DISTANCE, DRAG, ELEVATION, FORCE_GROUND, FORCE_KITE,
-                          LENGTH, LIFT, ON_GROUND, POWER, QW, REEL_OUT, RHO, ROLL, VALUES, WIND,
-                          P, X, Observation, SurfaceState, kite_values)
+from .observation import (AERO, AIRSPEED, CG, DISTANCE, DRAG, ELEVATION, FORCE_GROUND,
+                          FORCE_KITE, LENGTH, LIFT, MASS, ON_GROUND, POWER, QW, REEL_OUT, RHO,
+                          ROLL, VALUES, WIND, P, X, Observation, SurfaceState, kite_values)
 from .particle_cache import load_particle_model
 from .second_order import kite_problem
 from .solvers import SolverSettings, StepStatistics, make_stepper
@@ -291,11 +291,12 @@ class Simulator:
     def _observe(self, y: np.ndarray, stats: StepStatistics, clamped: int,
                  touchdown: bool) -> Observation:
         n_p, ko = self.n_particles, self.n_particles - N_KITE
-        pos = y[:3 * n_p].reshape(n_p, 3).copy()
-        vel = y[3 * n_p:6 * n_p].reshape(n_p, 3).copy()
+        w = self._report
+        attitude = kite_values(y, self._inputs, self.model, w, self._values)
+        # the Observation's arrays are views of one copy of the state and one of the values
+        state, row = y[:6 * n_p].copy(), self._values.copy()
+        pos, vel = state[:3 * n_p].reshape(n_p, 3), state[3 * n_p:].reshape(n_p, 3)
         kite_p, kite_v = pos[ko:], vel[ko:]
-        w, row = self._report, self._values
-        attitude = kite_values(y, self._inputs, self.model, w, row)
         v = row.tolist()
         airspeed, rho, lift, drag = v[AIRSPEED], v[RHO], v[LIFT], v[DRAG]
         q_s = 0.5 * rho * airspeed**2 * self.wing_area
@@ -307,19 +308,20 @@ class Simulator:
                 self.tether.drag_coefficient, tether_length, self.tether.diameter, self.wing_area)
         power, wind_x = v[POWER], v[WIND]
         elevation, azimuth = v[ELEVATION], v[ELEVATION + 1]
-        masses = self.particles.masses
-        total, inertia, cg_b = particle_mass_properties(masses, obs.body_frame_positions(kite_p, attitude))
-        tether = (np.vstack([np.zeros((1, 3)), pos[:ko], kite_p[:1]]) if self.tether is not None
-                  else kite_p[:1])
+        # ground, tether particles, m0 (the attachment point)
+        tether = np.empty((ko + 2, 3) if self.tether is not None else (1, 3))
+        tether[0] = 0.0
+        tether[-(ko + 1):] = pos[:ko + 1]
+        mass = v[MASS]
         return Observation(
             time=self.time, particle_positions=pos, particle_velocities=vel,
-            tether_positions=tether, kite_positions=kite_p.copy(), kite_velocities=kite_v.copy(),
-            position=kite_p[0].copy(),
-            velocity=kite_v[0].copy(), cg_position=masses @ kite_p / masses.sum(),
-            attitude=attitude, quaternion=row[QW:QW + 4].copy(), euler=row[ROLL:ROLL + 3].copy(),
-            body_rates=row[P:P + 3].copy(), wind=row[WIND:WIND + 3].copy(), airspeed=airspeed,
+            tether_positions=tether, kite_positions=kite_p, kite_velocities=kite_v,
+            position=kite_p[0], velocity=kite_v[0],
+            cg_position=self.particles.masses @ kite_p / mass,
+            attitude=attitude, quaternion=row[QW:QW + 4], euler=row[ROLL:ROLL + 3],
+            body_rates=row[P:P + 3], wind=row[WIND:WIND + 3], airspeed=airspeed,
             angle_of_attack=v[AIRSPEED + 1], sideslip=v[AIRSPEED + 2],
-            aero_force=row[AERO:AERO + 3].copy(),
+            aero_force=row[AERO:AERO + 3],
             lift=lift, drag=drag, lift_coefficient=cl, drag_coefficient=cd,
             lift_to_drag=lift / drag if drag > 0 else 0.0,
             lift_to_drag_with_tether=cl / (cd + cd_t) if cd + cd_t > 0 else 0.0,
@@ -334,8 +336,8 @@ class Simulator:
                                                              cl, cd + cd_t, elevation, azimuth, v_ro),
             elevation=elevation, azimuth=azimuth, distance=v[DISTANCE],
             course=v[ELEVATION + 2], height=v[X + 2],
-            mass_properties={"mass": float(total), **dict(zip(INERTIA_NAMES, map(float, inertia))),
-                             "cg": cg_b},
+            mass_properties={"mass": mass, **dict(zip(INERTIA_NAMES, v[MASS + 1:CG])),
+                             "cg": row[CG:CG + 3]},
             solver=stats, crashed=self.crashed, crash_particle=self.crash_particle,
             inputs_clamped=clamped, failed=self.failed,
             particles_on_ground=int(v[ON_GROUND]), kite_on_ground=self._kite_on_ground,
