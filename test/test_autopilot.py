@@ -109,6 +109,17 @@ def test_the_cycle_goes_power_transition_reel_in_power_and_counts():
     assert out.phase == "park" and out.inputs.winch_speed == 0.0
 
 
+def test_a_park_request_in_the_reel_out_gives_a_finite_command():
+    # the reel-out's α (5 deg) above PARK's (3 deg) is carried into the phase change: it came
+    # out as a NaN elevator, which the simulator refuses
+    ap = Autopilot(AutopilotSettings(), kite=None)
+    s = state_at(length=400)
+    ap.update(s, 0.02)
+    ap.request("park")
+    out = ap.calc_output(s, 0.02)
+    assert out.phase == "park" and all(math.isfinite(d) for d in out.inputs.deflections)
+
+
 def test_the_autopilot_and_the_fly_by_wire_are_told_which_kite_they_fly():
     # their gains are the thesis kite's and the default kite is the calibrated one, on which
     # they crash (docs/validation.md): no default, None only on purpose

@@ -44,6 +44,14 @@ def test_alpha_gives_way_only_outside_floor_and_ceiling_and_winds_back_to_the_ph
     assert np.all(under > 0.0)
 
 
+def test_without_a_floor_a_raised_alpha_winds_back_and_never_becomes_nan():
+    # a phase change carries the last phase's higher α as an integral; in PARK (no floor, and
+    # gains zero: its α never gives way) that was 0·∞: a NaN elevator on the park request
+    for gains in (ForceAlphaGains(), ForceAlphaGains(kp=3.0, ki=10.0)):
+        shift, integral = ForceAlphaLimiter(2.0).advance(gains, 1700.0, 600.0, 2500.0, DT)
+        assert (shift, integral) == (0.0, 0.0)
+
+
 def test_the_error_is_relative_to_the_limit():
     # 10 % over at a 300 N ceiling moves α as 10 % over at 2500 N does
     low, high = ForceAlphaLimiter(), ForceAlphaLimiter()

@@ -83,7 +83,9 @@ class ForceAlphaLimiter:
             integral -= gains.ki * over * dt
             integral = integral if over > 0.0 else min(integral, 0.0)
         elif under > 0.0 or integral > 0.0:
-            integral += gains.ki * under * dt
+            # without a floor (under = −∞) a raised α winds back at once: ki·under·dt would be
+            # 0·∞, not a number, with ki = 0 (a phase whose α never gives way, as PARK's)
+            integral = integral + gains.ki * under * dt if under > -math.inf else 0.0
             integral = integral if under > 0.0 else max(integral, 0.0)
         # anti-windup on the output: the integral only goes as far as the span leaves it beside
         # the proportional part (so that a phase change can start it anywhere the output may be)
