@@ -105,3 +105,24 @@ def test_a_batch_refuses_what_it_cannot_step():
     batch = BatchSimulator([Simulator("ap2_thesis")])
     with pytest.raises(ValueError, match="1 kites"):
         batch.step(DT, [Inputs(), Inputs()])
+
+
+def test_scenarios_flown_in_a_batch_end_as_they_end_alone_to_the_bit():
+    # the pumping cycles at the design wind, below cut-in (the autopilot cuts out at 60 s) and
+    # a schedule (thesis case 1): each summary is run_scenario's but for the wall times
+    from kite_sim_ros.sim.batch_runner import run_scenarios
+    from kite_sim_ros.sim.runner import run_scenario
+    from kite_sim_ros.sim.scenario import load_scenario
+    scenarios = [load_scenario("pumping_cycles", {"duration": 70.0}),
+                 load_scenario("pumping_cycles", {"duration": 70.0,
+                                                  "environment": {"v_ref": 4.0}}),
+                 load_scenario("case1_rigidity", {"duration": 10.0})]
+    together = run_scenarios(scenarios)
+    assert [s["status"] for s in together] == ["ok", "cut_out", "ok"]
+    for summary, scenario in zip(together, scenarios):
+        alone = run_scenario(scenario)
+        keys = set(alone) - {"wall_time", "real_time_factor", "startup_time"}
+        assert keys <= set(summary) and len(keys) > 40
+        for key in keys:
+            assert summary[key] == alone[key] or (summary[key] != summary[key]
+                                                  and alone[key] != alone[key]), key

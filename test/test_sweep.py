@@ -190,6 +190,26 @@ def test_the_same_sweep_on_a_scheduler_and_two_workers_gives_the_same_rows(
         _same_statistics(row, local[name])
 
 
+def test_the_same_sweep_with_two_kites_per_task_through_the_batch_gives_the_same_rows(
+        local_sweep, tmp_path, capsys):
+    _sweep([*PUMPING, "--workers", "2", "--kites-per-task", "2", "--out", str(tmp_path / "b")],
+           capsys)
+    local = {r["run"]: r for r in read_rows(local_sweep)}
+    batched = {r["run"]: r for r in read_rows(tmp_path / "b")}
+    assert local.keys() == batched.keys()
+    for name, row in batched.items():
+        _same_statistics(row, local[name])
+
+
+def test_tasks_keep_the_runs_order_and_one_control_rate_each():
+    from types import SimpleNamespace
+    from kite_sim_ros.sweep.engine import tasks
+    runs = [(f"r{k}", SimpleNamespace(rate_hz=50.0 if k != 2 else 100.0)) for k in range(6)]
+    assert [[name for name, _ in task] for task in tasks(runs, 2)] == [
+        ["r0", "r1"], ["r3", "r4"], ["r5"], ["r2"]]
+    assert [len(task) for task in tasks(runs, 1)] == [1] * 6
+
+
 # a glide from 10 m: at 22 m/s it is steady for the 2 s; untrimmed, falling at 20 m/s, it
 # crashes; at 3 m/s no glide exists and the run raises on its worker; -5 m/s is refused
 GLIDES = ["case5_ap2_glide", "--duration", "2", "--workers", "2",

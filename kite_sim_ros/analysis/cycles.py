@@ -131,10 +131,12 @@ def in_envelope(row: dict) -> bool:
             and band is not None and band >= ENVELOPE_BAND_FRACTION)
 
 
-def flight_status(crashed: bool, solver_failed: bool) -> str:
+def flight_status(crashed: bool, solver_failed: bool, cut_out: bool = False) -> str:
     """How a flight ended: "crashed" (a kite particle hit the ground at speed), "failed" (the
-    solver could not go on; kite_sweep also says so of a run that raised) or "ok"."""
-    return "crashed" if crashed else "failed" if solver_failed else "ok"
+    solver could not go on; kite_sweep also says so of a run that raised), "cut_out" (the
+    autopilot gave the cycle up outside the wind it flies in: control/cut_out.py) or "ok"."""
+    return ("crashed" if crashed else "failed" if solver_failed else "cut_out" if cut_out
+            else "ok")
 
 
 def power_curve_statistics(cycles, wind_speed_at, flight_height: float) -> dict:

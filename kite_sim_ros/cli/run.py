@@ -33,6 +33,9 @@ def format_summary(summary: dict) -> str:
         lines.append(f"  {label:<20}{fmt.format(value):>10} {unit}")
     if summary["crashed"]:
         lines.append(f"  crashed: {summary['crash_particle']} reached the ground")
+    if summary["cut_out"]:
+        lines.append(f"  cut out at {summary['sim_time']:.1f} s: {summary['cut_out']} (the "
+                     f"autopilot parks; the landing is not modelled)")
     if summary["solver_failures"]:
         lines.append(f"  solver failures: {summary['solver_failures']}"
                      + (" (the flight failed)" if summary["solver_failed"] else ""))

@@ -1,8 +1,8 @@
 """kite_sweep SCENARIO --axis KEY=START:STOP:STEP [--axis ...] [--set KEY=VALUE ...]
-[--duration S] [--workers N | --scheduler tcp://HOST:PORT] [--resume] --out DIR: fly a scenario
-over the product of its axes on Dask distributed and write DIR/results.csv, DIR/results.parquet
-(one row per run, the names and values of kite_run --json's summary) and the power curve,
-force and reel-speed, and success-map figures."""
+[--duration S] [--workers N | --scheduler tcp://HOST:PORT] [--kites-per-task K] [--resume]
+--out DIR: fly a scenario over the product of its axes on Dask distributed and write
+DIR/results.csv, DIR/results.parquet (one row per run, the names and values of kite_run --json's
+summary) and the power curve, force and reel-speed, and success-map figures."""
 from __future__ import annotations
 
 import argparse
@@ -87,6 +87,9 @@ def main(argv=None) -> int:
                                                    "(default: one per core)")
     where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                        help="run on this Dask scheduler's cluster instead of a local one")
+    parser.add_argument("--kites-per-task", type=int, default=1, metavar="K",
+                        help="fly up to K runs per task together through the batch stepper "
+                             "(sim/batch_runner.py; default 1: one run per task)")
     parser.add_argument("--resume", action="store_true",
                         help="go on with the sweep in --out: run only what its results lack")
     parser.add_argument("--retry-failed", action="store_true",
@@ -97,6 +100,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers: must be at least 1 (got {args.workers})")
+    if args.kites_per_task < 1:
+        raise InputError(f"--kites-per-task: must be at least 1 (got {args.kites_per_task})")
     if args.retry_failed and not args.resume:
         raise InputError("--retry-failed: goes with --resume")
     if args.resume and args.overwrite:
@@ -138,8 +143,8 @@ def main(argv=None) -> int:
     rows = sorted(results.rows, key=lambda r: order.get(r["run"], len(order)))
     _print_table(rows, [a.key for a in axes])
     flown = sum(r.get("sim_time") or 0.0 for r in results.rows if r["run"] in dict(runs))
-    counts = {status: sum(r["status"] == status for r in rows) for status in ("ok", "crashed",
-                                                                             "failed")}
+    counts = {status: sum(r["status"] == status for r in rows)
+              for status in ("ok", "cut_out", "crashed", "failed")}
     print(f"{len(rows)} runs: " + ", ".join(f"{n} {s}" for s, n in counts.items())
           + f"; {len(runs)} flown in {wall:.0f} s of wall time, the cluster's start included "
           f"({flown / wall if wall > 0 else 0.0:.1f} simulated s per wall s)")
@@ -161,7 +166,8 @@ def _fly(runs, named, results, duration, args) -> None:
     try:
         with dask_client(args.workers, args.scheduler) as client, \
                 progress_bar(len(runs), "runs", "kite_sweep") as progress:
-            for done, (name, row) in enumerate(fly_all(client, runs, duration, stop), start=1):
+            flown = fly_all(client, runs, duration, stop, per_task=args.kites_per_task)
+            for done, (name, row) in enumerate(flown, start=1):
                 results.add({**named[name], "run": name, **row})
                 progress(done)
     finally:

@@ -1,7 +1,8 @@
 """The autopilot: figures of eight in the power zone while reeling out, and (with a cycle) the
 pumping cycle: POWER → TRANSITION (out of the power zone, up) → REEL_IN (depowered, high, the
 winch pulling in at low force) → POWER again; PARK is a holding pattern high in the window with
-the drum held. Layers: this state machine picks the pattern, the angle of attack and the winch
+the drum held, where the supervisor (control/cut_out.py) sends it outside the wind the cycle
+flies in. Layers: this state machine picks the pattern, the angle of attack and the winch
 set point; FigureEightPlanner the course; FlightPathController the deflections.
 `advance` computes a step once into a frozen record (the command and every block's next state),
 `commit` takes it; `step` does both, `calc_output` and `update` either."""
@@ -10,9 +11,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from ..model.fields import Checked, SettingError, setting
 from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .commands import Inputs
+from .cut_out import CutOutSettings, CutOutState, next_cut_out
 from .depower import DepowerSettings, next_depower
 from .figure_eight import FigureEightPlanner, FigureEightSettings, Guidance
 from .flight_path import FlightPathController, FlightPathGains
@@ -148,6 +152,9 @@ class AutopilotSettings(Checked):
         alpha_deg=3.0, winch=WinchSetPoint(mode="speed", speed=0.0)),
         "a holding pattern with the drum held")
     cycle: CycleSettings = setting(CycleSettings(), "the pumping cycle")
+    cut_out: CutOutSettings = setting(CutOutSettings(), "outside the wind it flies in, the "
+                                      "autopilot gives the cycle up and parks "
+                                      "(control/cut_out.py)")
     # reel-in up to 8 m/s (the thesis' winch: 5): FC114 reeled its 155 m in within 23 s
     winch_control: WinchControlParameters = setting(WinchControlParameters(v_ri_max=8.0),
                                                     "the winch controller it runs")
@@ -178,6 +185,8 @@ class AutopilotOutput:
     # the phase commands the winch directly) and the force limits it works to, (f_low, f_high)
     winch_mode: str = ""
     force_limits: tuple[float, float] | None = None
+    # why the autopilot gave the cycle up and parks (control/cut_out.py); "": it did not
+    cut_out: str = ""
 
 
 @dataclass(frozen=True)
@@ -195,6 +204,7 @@ class AutopilotStep:
     cycles: int
     commanded_phase: str | None
     depower: float                  # deg, the reel-out's α depower (control/depower.py)
+    supervisor: CutOutState         # the mean wind and the cut-out (control/cut_out.py)
 
 
 class Autopilot:
@@ -223,6 +233,7 @@ class Autopilot:
         self.commanded_phase: str | None = None      # start / park requests (services)
         self.depower = 0.0                           # deg, learnt in the reel-out's stretches
         self._floored: dict[str, PhaseSettings] = {}  # the phases' settings at the hold's floor
+        self.supervisor = CutOutState()
 
     def _phase_settings(self, phase: str) -> PhaseSettings:
         return getattr(self.settings, phase)
@@ -307,7 +318,10 @@ class Autopilot:
     def advance(self, state: KiteState, dt: float) -> AutopilotStep:
         """This step's record, without changing the state: the command and every block's next
         state (the phase, the pattern, α, the flight path loops, the winch controller)."""
-        phase = self._next_phase(state)
+        supervisor = next_cut_out(self.settings.cut_out, self.supervisor,
+                                  float(np.linalg.norm(state.wind)), dt)
+        given_up = bool(supervisor.reason) and self.commanded_phase is None
+        phase = "park" if given_up else self._next_phase(state)
         settings = self._phase_settings(phase)
         new_phase = phase != self.phase
         planner = self._planner_for(phase)
@@ -332,12 +346,13 @@ class Autopilot:
             speed, force = winch_next.v_set, None
             mode, reported = winch_next.mode.name.lower(), limits
         output = AutopilotOutput(replace(deflections, winch_speed=speed, winch_force=force), phase,
-                                 guidance.phase, mode, reported)
+                                 guidance.phase, mode, reported, supervisor.reason)
         cycles = self.cycles + (new_phase and self.phase == "reel_in" and phase == "power")
         commanded = None if self.commanded_phase == phase else self.commanded_phase
         depower = self._next_depower(settings, phase, state, guidance, limits[1], dt)
         return AutopilotStep(output, phase, planner, planner_next, alpha_next, flight_next,
-                             limits, controller, winch_next, cycles, commanded, depower)
+                             limits, controller, winch_next, cycles, commanded, depower,
+                             supervisor)
 
     def commit(self, step: AutopilotStep) -> None:
         """Take a step record of advance(): the control step is done."""
@@ -352,6 +367,7 @@ class Autopilot:
         self.winch_engaged = step.winch is not None
         self.cycles, self.commanded_phase = step.cycles, step.commanded_phase
         self.depower = step.depower
+        self.supervisor = step.supervisor
 
     def step(self, state: KiteState, dt: float) -> AutopilotOutput:
         """This step's command, committed: what a control loop calls once per step."""
@@ -368,10 +384,13 @@ class Autopilot:
         self.commit(self.advance(state, dt))
 
     def request(self, phase: str) -> None:
-        """Switch to a phase at the next step (the node's start and park services)."""
+        """Switch to a phase at the next step (the node's start and park services). A phase
+        other than PARK overrides a cut-out: the supervisor judges the wind afresh."""
         if phase not in PHASES:
             raise ValueError(f"unknown phase {phase!r} (known: {', '.join(PHASES)})")
         self.commanded_phase = phase
+        if phase != "park":
+            self.supervisor = CutOutState()
 
     @property
     def figures(self) -> float:

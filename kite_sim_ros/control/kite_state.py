@@ -31,6 +31,15 @@ class KiteState:
                          o.reel_out_speed)
 
     @property
+    def wind(self) -> np.ndarray:
+        """The wind at the kite from its air data, m/s: the ground velocity less the air
+        velocity that airspeed, α, β and the attitude give (what a flight computer estimates;
+        of a simulated kite, the model's wind at m0)."""
+        air = self.attitude @ obs.air_velocity_body(self.airspeed, self.angle_of_attack,
+                                                     self.sideslip)
+        return self.velocity - air
+
+    @property
     def elevation(self) -> float:
         return obs.wind_window_position(self.position)[0]
 

@@ -87,6 +87,15 @@ def air_relative_angles(apparent_wind, attitude):
     return speed, math.atan2(w, u), math.asin(max(-1.0, min(1.0, v / speed)))
 
 
+def air_velocity_body(airspeed, alpha, beta) -> np.ndarray:
+    """The air-relative velocity in FRD from airspeed, α and β, the inverse of
+    air_relative_angles (the air data's definition: u = V cos α cos β, v = V sin β,
+    w = V sin α cos β)."""
+    airspeed, alpha, beta = (np.asarray(a, float) for a in (airspeed, alpha, beta))
+    return np.stack([airspeed * np.cos(alpha) * np.cos(beta), airspeed * np.sin(beta),
+                     airspeed * np.sin(alpha) * np.cos(beta)], axis=-1)
+
+
 @njit(cache=True)
 def lift_and_drag(force, apparent_wind):
     """The aerodynamic force split into drag along v_a and lift across it (magnitudes)."""

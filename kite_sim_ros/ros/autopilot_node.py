@@ -106,6 +106,7 @@ class KiteAutopilotNode(Node):
         self.sync = StampSync(SYNCED)
         self.last_time = None
         self.last_answer = None
+        self.cut_out_reported = False       # the supervisor's cut-out, warned about once
         self.create_subscription(Odometry, "odom", lambda m: self._on("odom", m), 10)
         self.create_subscription(Vector3Stamped, "wind", lambda m: self._on("wind", m), 10)
         self.create_subscription(JointState, "winch/state", lambda m: self._on("winch", m), 10)
@@ -129,19 +130,24 @@ class KiteAutopilotNode(Node):
             return
         if self.last_time is not None and state.time < self.last_time:
             self.autopilot = Autopilot(self.autopilot.settings, kite=self.autopilot.kite)  # reset
-            self.last_time = None
+            self.last_time, self.cut_out_reported = None, False
         # the step of the messages; before the second one, the node's nominal rate
         dt = (state.time - self.last_time) if self.last_time is not None else 1.0 / self.rate_hz
         if not 0.0 < dt < 1.0:                          # a pause: go on at the nominal step
             dt = 1.0 / self.rate_hz
         self.last_time = state.time
         out = self.autopilot.step(state, dt)
+        if out.cut_out and not self.cut_out_reported:
+            self.cut_out_reported = True
+            self.get_logger().warning(f"cut out at {state.time:.1f} s: {out.cut_out}; parking "
+                                      f"(~/start flies the cycle again)")
         self.last_answer = self.commands.publish(out.inputs, step["odom"].header.stamp)
         for topic, message in autopilot_messages(out).items():
             self.state_pubs[topic].publish(self.state_types[topic](data=message["data"]))
 
     def _request(self, response, phase):
         self.autopilot.request(phase)
+        self.cut_out_reported = False
         self.active = True
         response.success, response.message = True, f"switching to {phase}"
         return response

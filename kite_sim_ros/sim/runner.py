@@ -11,6 +11,7 @@ from .. import compile_cache
 from ..analysis.cycles import (cycle_statistics, flight_status, in_envelope,
                                power_curve_statistics)
 from ..control.autopilot import Autopilot, AutopilotOutput
+from ..control.commands import Inputs
 from ..control.kite_state import KiteState
 from ..control.schedule import ControlRow, ControlSchedule
 from ..io.messages import AUTOPILOT_TOPICS, autopilot_messages, force_limits
@@ -106,7 +107,8 @@ class FlightStatistics:
     def cycles(self) -> list[dict]:
         return list(self.completed)
 
-    def summary(self, wall_time: float) -> dict:
+    def summary(self, wall_time: float, cut_out: str = "") -> dict:
+        """`cut_out`: why the autopilot gave the cycle up, where it ended the flight."""
         o, s = self.last, self.series
         deg = math.degrees
         return {
@@ -117,7 +119,7 @@ class FlightStatistics:
             "airspeed_min": s["airspeed"].low, "airspeed_max": s["airspeed"].high,
             "alpha_min_deg": deg(s["alpha"].low), "alpha_max_deg": deg(s["alpha"].high),
             "beta_min_deg": deg(s["beta"].low), "beta_max_deg": deg(s["beta"].high),
-            "status": flight_status(o.crashed, o.failed),
+            "status": flight_status(o.crashed, o.failed, bool(cut_out)), "cut_out": cut_out,
             "crashed": o.crashed, "crash_particle": o.crash_particle,
             "solver_failed": o.failed, "solver_message": o.solver.message if o.failed else "",
             "solver_failures": int(self.failures), "solver_retries": int(self.retries),
@@ -130,12 +132,14 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     """Fly the scenario; record it into the bag folder `out` (None: no bag); return the summary.
     `progress(t)` is called after every step; `stop()`, if given, is asked after every step and
     ends the flight when it returns a signal number (kite_run's SIGINT/SIGTERM); `announce(text)`
-    is told before a long compile. The flight ends early, too, when the kite crashes or the
-    solver fails it (the summary says which). The wall time and real-time factor are the
-    flight's: the model's compile (or load) before it is `startup_time`. `name`: the scenario's,
-    for the bag's record of what flew. The summary's power-curve statistics (`cycles`,
-    `mean_cycle_power`, `wind_at_height`, `band_fraction`, ...: analysis/cycles.py) are over the
-    complete pumping cycles; `pumping_cycles` lists them when the autopilot flew."""
+    is told before a long compile. The flight ends early, too, when the kite crashes, the
+    solver fails it or the autopilot gives the cycle up outside its wind (`cut_out`, the
+    reason: control/cut_out.py; the summary says which, in `status`). The wall time and
+    real-time factor are the flight's: the model's compile (or load) before it is
+    `startup_time`. `name`: the scenario's, for the bag's record of what flew. The summary's
+    power-curve statistics (`cycles`, `mean_cycle_power`, `wind_at_height`, `band_fraction`,
+    ...: analysis/cycles.py) are over the complete pumping cycles; `pumping_cycles` lists them
+    when the autopilot flew."""
     if announce is not None and not compile_cache.compiled_before():
         announce(compile_cache.COMPILING.format(folder=os.environ.get("NUMBA_CACHE_DIR", "")))
     began = time.perf_counter()
@@ -153,15 +157,13 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
                                custom_data=info_data(**flight_info(scenario, name)))
         recorder.write_observation(sim.observation)
     stats = FlightStatistics(sim.observation)
-    start, stopped = time.perf_counter(), 0
+    start, stopped, cut_out = time.perf_counter(), 0, ""
     try:
         for _ in range(steps):
-            command = None
-            if autopilot is None:
-                inputs = schedule.inputs_at(sim.time)
-            else:
-                command = autopilot.step(KiteState.from_observation(sim.observation), dt)
-                inputs = command.inputs
+            inputs, command = next_command(sim, schedule, autopilot, dt)
+            if command is not None and command.cut_out:   # the landing is not modelled
+                cut_out = command.cut_out
+                break
             o = sim.step(dt, inputs)
             stats.add(o, command)
             if recorder is not None:
@@ -177,7 +179,23 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     finally:
         if recorder is not None:
             recorder.close()
-    summary = stats.summary(time.perf_counter() - start)
+    return flight_summary(scenario, stats, autopilot, wall_time=time.perf_counter() - start,
+                          startup=startup, cut_out=cut_out, stopped=stopped)
+
+
+def next_command(sim: Simulator, schedule: ControlSchedule, autopilot: Autopilot | None,
+                 dt: float) -> tuple[Inputs, AutopilotOutput | None]:
+    """A flight's command for its next step: its autopilot's (committed), or its schedule's."""
+    if autopilot is None:
+        return schedule.inputs_at(sim.time), None
+    command = autopilot.step(KiteState.from_observation(sim.observation), dt)
+    return command.inputs, command
+
+
+def flight_summary(scenario: Scenario, stats: FlightStatistics, autopilot: Autopilot | None, *,
+                   wall_time: float, startup: float, cut_out: str = "", stopped: int = 0) -> dict:
+    """The summary of a flown scenario (run_scenario's, and each of run_scenarios')."""
+    summary = stats.summary(wall_time, cut_out)
     summary["startup_time"] = startup
     cycles = stats.cycles()
     summary.update(power_curve_statistics(cycles, scenario.environment.wind_speed,

@@ -17,7 +17,8 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from ..analysis.cycles import ENVELOPE_BAND_FRACTION, ENVELOPE_CYCLES, in_envelope  # noqa: E402
 
 OUTCOMES = (("in the envelope", "tab:green"), ("flew, outside the envelope", "gold"),
-            ("crashed", "tab:red"), ("failed", "0.55"), ("not run", "white"))
+            ("crashed", "tab:red"), ("failed", "0.55"), ("not run", "white"),
+            ("cut out", "tab:blue"))
 ENVELOPE_TEXT = (f"envelope: {ENVELOPE_CYCLES} cycles in a row of positive net energy, no crash,\n"
                  f"the force in its band {ENVELOPE_BAND_FRACTION:.0%} of the force-controlled time")
 
@@ -56,6 +57,8 @@ def power_curve(rows, axis_keys, title: str):
         ax.plot(wind[~inside], power[~inside], "o", mfc="white", color=line.get_color())
         crashed = _column([r for r in group if r["status"] == "crashed"], "wind_at_height")
         ax.plot(crashed, np.zeros(crashed.size), "x", color="tab:red")
+        cut_out = _column([r for r in group if r["status"] == "cut_out"], "wind_at_height")
+        ax.plot(cut_out, np.zeros(cut_out.size), "v", color="tab:blue")
         ax.plot(wind, _column(flown, "mean_power_reel_out", 1e-3), ":", color=line.get_color())
         ax.plot(wind, _column(flown, "power_quasi_steady_reel_out", 1e-3), "--",
                 color=line.get_color())
@@ -63,7 +66,8 @@ def power_curve(rows, axis_keys, title: str):
     ax.set_xlabel("wind at the mean operating height [m/s]")
     ax.set_ylabel("mean cycle power [kW]")
     ax.set_title(f"{title}\nsolid: mean cycle power (filled: in the envelope; band: the cycles' "
-                 "spread; x: crashed)\ndotted: the reel-out's mean power; dashed: the quasi-steady "
+                 "spread; x: crashed; v: cut out)\ndotted: the reel-out's mean power; "
+                 "dashed: the quasi-steady "
                  "theory's at the reel-out's states (eq 7.2)", fontsize=8)
     ax.grid(True, alpha=0.3)
     if ax.get_legend_handles_labels()[1]:
@@ -107,7 +111,7 @@ def outcome(row: dict | None) -> int:
         return 4
     if row["status"] == "ok":
         return 0 if in_envelope(row) else 1
-    return 2 if row["status"] == "crashed" else 3
+    return {"crashed": 2, "cut_out": 5}.get(row["status"], 3)
 
 
 def success_map(rows, axes, title: str):

@@ -54,3 +54,13 @@ def fly(scenario, duration: float | None = None) -> dict:
         return summary_row(run_scenario(scenario, out=None, duration=duration))
     except Exception as e:
         return failed_row(e)
+
+
+def fly_batch(scenarios, duration: float | None = None) -> list[dict]:
+    """The rows of several runs flown together through one batch (sim/batch_runner.py): each
+    row as fly() gives it, but the wall times; if the batch raises, every run is a failed row."""
+    from ..sim.batch_runner import run_scenarios
+    try:
+        return [summary_row(s) for s in run_scenarios(scenarios, duration)]
+    except Exception as e:
+        return [failed_row(e) for _ in scenarios]

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..model.observables import WORLD_FROM_NED, tait_bryan_angles
+from ..model.observables import WORLD_FROM_NED, air_velocity_body, tait_bryan_angles  # noqa: F401
 
 
 @dataclass(frozen=True)
@@ -68,9 +68,3 @@ def euler_ned(ned_from_body: np.ndarray) -> np.ndarray:
     return np.array(flat).reshape(rotations.shape[:-2] + (3,))
 
 
-def air_velocity_body(airspeed, alpha, beta) -> np.ndarray:
-    """The air-relative velocity in FRD from airspeed, α and β (the air data's definition:
-    u = V cos α cos β, v = V sin β, w = V sin α cos β)."""
-    airspeed, alpha, beta = (np.asarray(a, float) for a in (airspeed, alpha, beta))
-    return np.stack([airspeed * np.cos(alpha) * np.cos(beta), airspeed * np.sin(beta),
-                     airspeed * np.sin(alpha) * np.cos(beta)], axis=-1)
