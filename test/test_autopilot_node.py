@@ -125,3 +125,43 @@ def test_the_node_carries_its_gains_to_the_scenarios_kite_or_the_one_named():
         assert gains_for_kite(tuned, "ap2").bank_kp < 0.6 * tuned.bank_kp
     finally:
         rclpy.shutdown(context=context)
+
+
+def test_below_cut_in_the_autopilot_node_parks_and_warns_once():
+    # kite_sim in a wind below cut-in (5.2 m/s at the kite), the autopilot judging it over 1 s
+    # instead of 60: it parks (autopilot/state) and says why on its log, once (lockstep: the
+    # pair starts when kite_sim asks again and the autopilot hears it)
+    domain = 170 + os.getpid() % 30
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    sim = subprocess.Popen(_console("kite_sim", "kite_sim_ros.ros.sim_node") + [
+        "--ros-args", "-p", "scenario:=pumping_cycles", "-p", "environment.v_ref:=4.0",
+        "-p", "time_mode:=lockstep", "-p", "lockstep.timeout:=300.0"], env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    pilot = subprocess.Popen(_console("kite_autopilot", "kite_sim_ros.ros.autopilot_node") + [
+        "--ros-args", "-p", "scenario:=pumping_cycles", "-p", "cut_out.averaging_time:=1.0"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("listener", context=context)
+    phases = []
+    node.create_subscription(String, "/autopilot/state", lambda m: phases.append(m.data), 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        deadline = time.monotonic() + 120.0
+        parked = None                            # when the first park was heard
+        while time.monotonic() < deadline and (parked is None or time.monotonic() < parked + 2):
+            for p in (sim, pilot):
+                assert p.poll() is None, p.stderr.read()
+            executor.spin_once(timeout_sec=0.05)
+            if parked is None and "park" in phases:
+                parked = time.monotonic()        # and 2 s more of parking: warned once only
+    finally:
+        for p in (sim, pilot):
+            stop(p)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    assert parked is not None and phases[-1] == "park"
+    log = pilot.stderr.read()
+    assert log.count("cut out at") == 1 and "below cut-in" in log
