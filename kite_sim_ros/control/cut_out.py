@@ -32,10 +32,10 @@ class CutOutSettings(Checked):
     enabled: bool = setting(True, "give the pumping cycle up outside [min_wind, max_wind]")
     min_wind: float = setting(6.0, "the mean wind at the kite below which the cycle is given "
                               "up (cut-in), m/s", ge=0.0)
+    # the calibrated AP2 flew its cycles without a crash up to 27.6 m/s at its height, its
+    # tether force peaking at 6.5 kN there: the limit is the tether's strength, not the flight's
     max_wind: float | None = setting(None, "the mean wind at the kite above which it is given "
-                                     "up (storm cut-out), m/s; none: no limit (the calibrated "
-                                     "AP2 flew its cycles up to 20.7 m/s at its height, the "
-                                     "highest wind swept)", gt=0.0)
+                                     "up (storm cut-out), m/s; none: no limit", gt=0.0)
     averaging_time: float = setting(60.0, "time constant of the mean wind, s; it is judged "
                                     "once this long has been seen", gt=0.0)
 
