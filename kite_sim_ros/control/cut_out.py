@@ -5,10 +5,10 @@ modelled.
 
 Why: below cut-in the wind no longer carries the reel-out's pattern. At v_ref 4.0 m/s (5.2 m/s
 at the kite) the calibrated AP2's tether force fell below f_low in every turn, the lower force
-controller towed the kite in at up to 8 m/s (330 → 224 m of tether in 138 s), and it dived in
-at 139 s. Neither PARK's pattern nor the reel-in's holds it up there either: sent to them at
-40 s, held it crashed at 130 s, towed in at 71 s (docs/power_curve.md). A real system's supervisor does not launch,
-or lands, in such wind; so does this one decide.
+controller towed the kite in at up to 8 m/s (330 → about 224 m of tether in 138 s), and it
+dived in at 139 s. Neither PARK's pattern nor the reel-in's holds it up there either: sent to
+them at 40 s, held it crashed at 130 s, towed in at 71 s (docs/power_curve.md). A real
+system's supervisor does not launch in such wind, or lands; this one gives the cycle up.
 
 The measure is what a turbine's supervisor uses, the mean wind speed: at the kite, from its
 air data (KiteState.wind), through a first-order low pass of `averaging_time` (started at the

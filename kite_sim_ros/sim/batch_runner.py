@@ -9,10 +9,10 @@ from __future__ import annotations
 import time
 from typing import Sequence
 
-from ..control.autopilot import Autopilot
 from ..control.commands import Inputs
 from .batch import BatchSimulator
-from .runner import FlightStatistics, build, flight_summary, next_command
+from .runner import (FlightStatistics, build, flight_steps, flight_summary, next_command,
+                     scenario_autopilot)
 from .scenario import Scenario
 
 
@@ -32,9 +32,8 @@ def run_scenarios(scenarios: Sequence[Scenario], duration: float | None = None, 
     sims = [sim for sim, _ in built]
     for sim in sims:
         sim.warm_up(dt)
-    autopilots = [Autopilot(s.autopilot, kite=sim.kite) if s.autopilot is not None else None
-                  for s, sim in zip(scenarios, sims)]
-    left = [int(round((duration or s.duration) / dt)) for s in scenarios]
+    autopilots = [scenario_autopilot(s, sim) for s, sim in zip(scenarios, sims)]
+    left = [flight_steps(s, duration) for s in scenarios]
     batch = BatchSimulator(sims, threads=threads)
     startup = time.perf_counter() - began
     stats = [FlightStatistics(sim.observation) for sim in sims]

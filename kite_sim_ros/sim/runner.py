@@ -146,10 +146,9 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
     sim, schedule = build(scenario)
     sim.warm_up(1.0 / scenario.rate_hz)
     startup = time.perf_counter() - began
-    autopilot = (Autopilot(scenario.autopilot, kite=sim.kite) if scenario.autopilot is not None
-                 else None)
+    autopilot = scenario_autopilot(scenario, sim)
     dt = 1.0 / scenario.rate_hz
-    steps = int(round((duration or scenario.duration) / dt))
+    steps = flight_steps(scenario, duration)
     recorder = None
     if out is not None and scenario.record != "none":
         topics = None if scenario.record == "all" else scenario.record
@@ -181,6 +180,16 @@ def run_scenario(scenario: Scenario, out: Path | None = None, duration: float | 
             recorder.close()
     return flight_summary(scenario, stats, autopilot, wall_time=time.perf_counter() - start,
                           startup=startup, cut_out=cut_out, stopped=stopped)
+
+
+def scenario_autopilot(scenario: Scenario, sim: Simulator) -> Autopilot | None:
+    """The scenario's autopilot for the kite its simulator flies (None: it flies a schedule)."""
+    return Autopilot(scenario.autopilot, kite=sim.kite) if scenario.autopilot is not None else None
+
+
+def flight_steps(scenario: Scenario, duration: float | None = None) -> int:
+    """How many control steps a flight of `duration` s (default the scenario's) takes."""
+    return int(round((duration or scenario.duration) / (1.0 / scenario.rate_hz)))
 
 
 def next_command(sim: Simulator, schedule: ControlSchedule, autopilot: Autopilot | None,
