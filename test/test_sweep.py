@@ -284,3 +284,18 @@ def read_rows_safely(folder):
         return read_rows(folder)
     except OSError:
         return []
+
+
+def test_a_batch_task_flies_a_run_of_another_solver_alone():
+    # the batch steps radau_iia only: a task that holds a Radau5DAE run flies that one alone,
+    # and each row is the one its run gives by itself
+    from kite_sim_ros.sim.scenario import load_scenario
+    from kite_sim_ros.sweep.flight import fly, fly_batch
+    runs = [load_scenario("case1_rigidity", {"duration": 1.0, "solver": {"name": name}})
+            for name in ("radau_iia", "radau5dae", "radau_iia")]
+    together = fly_batch(runs)
+    assert [r["status"] for r in together] == ["ok"] * 3
+    for row, scenario in zip(together, runs):
+        alone = fly(scenario)
+        for key in set(alone) - set(WALL_CLOCK):
+            assert row[key] == alone[key], key

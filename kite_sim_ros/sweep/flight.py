@@ -58,9 +58,14 @@ def fly(scenario, duration: float | None = None) -> dict:
 
 def fly_batch(scenarios, duration: float | None = None) -> list[dict]:
     """The rows of several runs flown together through one batch (sim/batch_runner.py): each
-    row as fly() gives it, but the wall times; if the batch raises, every run is a failed row."""
+    row as fly() gives it, but the wall times; if the batch raises, each of its runs is a failed
+    row. A run of another solver than radau_iia (the batch steps that one only) flies alone."""
     from ..sim.batch_runner import run_scenarios
+    batched = [k for k, s in enumerate(scenarios) if s.solver.name == "radau_iia"]
+    rows = {k: fly(s, duration) for k, s in enumerate(scenarios) if k not in batched}
     try:
-        return [summary_row(s) for s in run_scenarios(scenarios, duration)]
+        summaries = run_scenarios([scenarios[k] for k in batched], duration)
+        rows.update({k: summary_row(s) for k, s in zip(batched, summaries)})
     except Exception as e:
-        return [failed_row(e) for _ in scenarios]
+        rows.update({k: failed_row(e) for k in batched})
+    return [rows[k] for k in range(len(scenarios))]
