@@ -84,7 +84,8 @@ class SurfaceState:
 @dataclass
 class Observation:
     """State and derived quantities at time t. World = wind frame (x downwind, y left, z up);
-    body = FRD; angles rad; SI units."""
+    body = FRD; angles rad; SI units. Its arrays are views of one copy of the state and one of
+    the values (position is particle_positions' m0 row, say): copy one before changing it."""
     time: float
     particle_positions: np.ndarray      # (N, 3): tether tp1..tp(n-1), then kite m0..m5
     particle_velocities: np.ndarray
