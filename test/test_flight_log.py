@@ -13,8 +13,8 @@ from kite_sim_ros.io.schema import ConfigError
 from kite_sim_ros.model import observables
 from kite_sim_ros.validation.reel_out import FC114_LOG, FC114_REEL_OUT_START, reel_out_means
 from kite_sim_ros.validation.replay import length_budget
-from kite_sim_ros.validation.frames import (WindFrame, air_velocity_body, euler_ned,
-                                           quaternion_wxyz)
+from kite_sim_ros.model.observables import air_velocity_body
+from kite_sim_ros.validation.frames import WindFrame, euler_ned, quaternion_wxyz
 from kite_sim_ros.sim.initial_state import InitialState, kite_attitude
 
 FLIGHT = FC114_LOG

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..model.observables import WORLD_FROM_NED, air_velocity_body, tait_bryan_angles  # noqa: F401
+from ..model.observables import WORLD_FROM_NED, tait_bryan_angles
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from scipy.signal import savgol_filter
 from ..io.flight_log import FlightLog
 from ..model.atmosphere import DENSITY_SCALE_HEIGHT, RHO_0
 from ..model.dynamics import GRAVITY
-from .frames import air_velocity_body
+from ..model.observables import air_velocity_body
 
 # the velocity's derivative: a quadratic over 0.22 s (11 samples at 50 Hz), which passes the
 # manoeuvres (~1 Hz) and not the INS' sample noise

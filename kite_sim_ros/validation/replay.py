@@ -25,12 +25,12 @@ from scipy.ndimage import uniform_filter1d
 from ..control.commands import Inputs
 from ..io.flight_log import FlightLog
 from ..model.atmosphere import Environment, air_density
-from ..model.observables import equivalent_tether_drag_coefficient
+from ..model.observables import air_velocity_body, equivalent_tether_drag_coefficient
 from ..model.fields import Checked, setting
 from ..model.tether import TetherParameters
 from ..sim.initial_state import InitialState
 from ..sim.simulator import Simulator
-from .frames import WindFrame, air_velocity_body, quaternion_wxyz
+from .frames import WindFrame, quaternion_wxyz
 from .quasi_steady import log_derivative
 from .reel_out import reeled_length
 
