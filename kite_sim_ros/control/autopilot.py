@@ -16,7 +16,7 @@ import numpy as np
 from ..model.fields import Checked, SettingError, setting
 from .alpha_set_point import AlphaSetPoint, LiftHoldSettings
 from .commands import Inputs
-from .cut_out import CutOutSettings, CutOutState, next_cut_out
+from .cut_out import CutOutSettings, CutOutState, judging, next_cut_out
 from .depower import DepowerSettings, next_depower
 from .figure_eight import FigureEightPlanner, FigureEightSettings, Guidance
 from .flight_path import FlightPathController, FlightPathGains
@@ -318,8 +318,10 @@ class Autopilot:
     def advance(self, state: KiteState, dt: float) -> AutopilotStep:
         """This step's record, without changing the state: the command and every block's next
         state (the phase, the pattern, α, the flight path loops, the winch controller)."""
-        supervisor = next_cut_out(self.settings.cut_out, self.supervisor,
-                                  float(np.linalg.norm(state.wind)), dt)
+        c = self.settings.cut_out
+        wind = (float(np.linalg.norm(state.wind)) if judging(c, self.supervisor)  # 10 µs
+                else math.nan)
+        supervisor = next_cut_out(c, self.supervisor, wind, dt)
         given_up = bool(supervisor.reason) and self.commanded_phase is None
         phase = "park" if given_up else self._next_phase(state)
         settings = self._phase_settings(phase)

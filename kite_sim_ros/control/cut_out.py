@@ -52,11 +52,17 @@ class CutOutState:
     reason: str = ""                 # why the cycle was given up ("": it was not)
 
 
+def judging(settings: CutOutSettings, state: CutOutState) -> bool:
+    """Whether the supervisor still reads the wind: enabled, and the cycle not given up (once
+    given up it stays so, the reason kept, until the autopilot is told otherwise)."""
+    return settings.enabled and not state.reason
+
+
 def next_cut_out(settings: CutOutSettings, state: CutOutState, wind_speed: float,
                  dt: float) -> CutOutState:
-    """The supervisor's state after this step's wind speed at the kite (m/s). Once given up,
-    the cycle stays given up (the reason kept) until the autopilot is told otherwise."""
-    if not settings.enabled or state.reason:
+    """The supervisor's state after this step's wind speed at the kite (m/s; not read when it
+    is not judging)."""
+    if not judging(settings, state):
         return state
     mean = (wind_speed if state.mean_wind is None
             else low_pass(state.mean_wind, wind_speed, dt, settings.averaging_time))
