@@ -3,7 +3,9 @@ pumping cycle against FC114): the autopilot flies config/scenarios/pumping_cycle
 wind, tether and stroke of FC114's conditions) with each kite; per complete cycle the mean
 power, the reel-out's mean tension, speed, power, airspeed and α, the cycle time and the stroke,
 beside the same quantities of the flight (the reel-out from the shipped log; the cycle's mean
-power and time from config/flightdata/README.md, as the reel-in is held out).
+power and time from config/flightdata/README.md, as the reel-in is held out); and where the
+reel-out flew: its mean elevation, cos β cos φ (the share of the wind along the tether, eq 7.2)
+and the wind at the kite.
 
     python scripts/pumping_vs_flight.py [KITE ...] [--seconds 400]      (default: ap2)
 """
@@ -21,7 +23,7 @@ from kite_sim_ros.validation.reel_out import (FC114_CYCLE, FC114_LOG, FC114_REEL
                                               reel_out_means)
 
 COLUMNS = ("mean_power_kW", "cycle_s", "tension_kN", "reel_speed", "reel_out_power_kW",
-           "airspeed", "alpha_deg", "stroke_m")
+           "airspeed", "alpha_deg", "stroke_m", "elevation_deg", "wind_cosine", "wind_speed")
 
 
 def flight_row() -> dict:
@@ -38,7 +40,9 @@ def kite_rows(kite: str, seconds: float) -> list[dict]:
              "reel_out_power_kW": 1e-3 * c["mean_power_reel_out"],
              "airspeed": c["airspeed_mean_reel_out"],
              "alpha_deg": math.degrees(c["alpha_mean_reel_out"]),
-             "stroke_m": c["length_max"] - c["length_min"]}
+             "stroke_m": c["length_max"] - c["length_min"],
+             "elevation_deg": math.degrees(c["elevation_mean_reel_out"]),
+             "wind_cosine": c["wind_cosine_reel_out"], "wind_speed": c["wind_speed_mean_reel_out"]}
             for c in run_scenario(scenario, duration=seconds)["pumping_cycles"]]
 
 

@@ -218,10 +218,20 @@ def test_cycle_statistics_average_the_reel_out_alone():
     force = np.where(phases == "power", 1500.0, 300.0)
     airspeed = np.where(phases == "power", 30.0, 20.0)
     alpha = np.where(phases == "power", 0.08, -0.05)
+    # reel-out: figures of eight at 30 deg elevation, +-20 deg azimuth; high above for the rest
+    elevation = np.radians(np.where(phases == "power", 30.0, 60.0))
+    azimuth = np.radians(np.where(phases == "power", 20.0, 0.0) * (-1.0) ** np.arange(300))
+    wind = np.where(phases == "power", 12.0, 14.0)
     c = cycle_statistics(t, phases, np.zeros(300), force, np.full(300, 400.0), np.zeros(300),
-                         airspeed, alpha=alpha)[0]
+                         airspeed, alpha=alpha, elevation=elevation, azimuth=azimuth,
+                         wind_speed=wind)[0]
     assert (c["force_mean_reel_out"], c["airspeed_mean_reel_out"]) == (1500.0, 30.0)
     assert c["alpha_mean_reel_out"] == pytest.approx(0.08)
+    assert c["elevation_mean_reel_out"] == pytest.approx(math.radians(30.0))
+    # eq 7.2's share of the wind along the tether: even in the azimuth
+    assert c["wind_cosine_reel_out"] == pytest.approx(math.cos(math.radians(30.0))
+                                                      * math.cos(math.radians(20.0)))
+    assert c["wind_speed_mean_reel_out"] == pytest.approx(12.0)
 
 
 def test_the_force_band_counts_only_force_controlled_steps_against_their_own_limits():
@@ -334,6 +344,41 @@ def test_the_pumping_cycles_in_fc114s_conditions_make_the_flights_power():
         assert c["reel_in_fraction"] < 0.15
 
 
+def test_on_the_flights_pattern_and_speed_law_the_first_reel_out_is_the_flights():
+    """docs/validation.md, The reel-out where the flight flew it: with the figure of eight's
+    attractors at FC114's mean elevation (24.6 deg) and the winch on the speed law fitted to the
+    flight's reel-out (k 0.156; the autopilot's is 0.06), both read off the log, the model's first
+    reel-out (from the crosswind start at 27 deg; the flight's started at 29) pulls the flight's
+    tension at its reel speed and airspeed, each within the acceptance's ±15 % (here −10 %,
+    −10 %, −5 % over its 30 s), flying where the flight flew: cos β cos φ, the share of the
+    wind along the tether, within 0.05 of the flight's 0.83 (here 0.85; the shipped cycles
+    after the first, which begin their reel-out at 50 deg out of the reel-in, fly at 0.75)."""
+    from kite_sim_ros.io.flight_log import read_flight_log
+    from kite_sim_ros.sim.runner import build
+    from kite_sim_ros.sim.scenario import load_scenario
+    from kite_sim_ros.validation.reel_out import FC114_LOG, FC114_REEL_OUT_START, reel_out_means
+    flight = reel_out_means(read_flight_log(FC114_LOG), start=FC114_REEL_OUT_START)
+    scenario = load_scenario("pumping_cycles", {"autopilot": {
+        "winch_control": {"speed_law_gain": flight["speed_law_gain"]},
+        "power": {"pattern": {"elevation_deg": flight["elevation_deg"]}}}})
+    sim, _ = build(scenario)
+    autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
+    dt, samples = 1.0 / scenario.rate_hz, []
+    while True:
+        command = autopilot.step(KiteState.from_observation(sim.observation), dt)
+        if command.phase != "power":
+            break
+        o = sim.step(dt, command.inputs)
+        assert not (o.crashed or o.failed) and o.time < 60.0
+        samples.append((o.tether_force_ground, o.reel_out_speed, o.airspeed,
+                        math.cos(o.elevation) * math.cos(o.azimuth)))
+    tension, speed, airspeed, wind_cosine = np.mean(samples, axis=0)
+    assert 1e-3 * tension == pytest.approx(flight["tension_kN"], rel=0.15)
+    assert speed == pytest.approx(flight["reel_speed"], rel=0.15)
+    assert airspeed == pytest.approx(flight["airspeed"], rel=0.15)
+    assert wind_cosine == pytest.approx(flight["wind_cosine"], abs=0.05)
+
+
 def test_the_2017_kite_flies_the_pumping_cycles_on_the_gains_carried_to_it():
     """control/handling.py: the calibrated 2017 AP2 rolls twice as hard per degree of aileron as
     the thesis' kite, and its tail resists α with a third of the thesis kite's C_m,α. At v_ref
@@ -444,6 +489,8 @@ def test_the_flights_statistics_stream_one_cycle_at_a_time_and_agree_with_the_wh
                             tether_length=400.0, reel_out_speed=rng.normal(1, 3), failed=False,
                             crashed=False, crash_particle="", height=rng.uniform(100, 300),
                             quasi_steady_force=rng.uniform(500, 3500),
+                            elevation=rng.uniform(0.3, 1.0), azimuth=rng.uniform(-0.6, 0.6),
+                            wind=np.array([rng.uniform(5, 15), rng.uniform(-2, 2), 0.0]),
                             solver=SimpleNamespace(failed=False, retries=0, message=""))
         mode = "lower_force" if k % 7 == 0 else "speed"
         command = AutopilotOutput(Inputs(), phase, "to_left", mode, (300.0, 2500.0))
@@ -460,8 +507,11 @@ def test_the_flights_statistics_stream_one_cycle_at_a_time_and_agree_with_the_wh
                              [o.airspeed for o, _ in rows], [c.winch_mode for _, c in rows],
                              [300.0] * len(rows), [2500.0] * len(rows),
                              height=[o.height for o, _ in rows],
-                             quasi_steady_force=[o.quasi_steady_force for o, _ in rows])
-    assert len(whole) == 5 and longest <= len(pattern) + 1
+                             quasi_steady_force=[o.quasi_steady_force for o, _ in rows],
+                             elevation=[o.elevation for o, _ in rows],
+                             azimuth=[o.azimuth for o, _ in rows],
+                             wind_speed=[math.hypot(*o.wind[:2]) for o, _ in rows])
+    assert len(whole) == 5 and "wind_cosine_reel_out" in whole[0] and longest <= len(pattern) + 1
     for streamed, reference in zip(stats.cycles(), whole):
         for key, value in reference.items():
             assert streamed[key] == pytest.approx(value, nan_ok=True), key

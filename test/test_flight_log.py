@@ -52,6 +52,24 @@ def test_the_reel_outs_means_are_the_facts_its_readme_states(log):
                                               abs=1e-6)
 
 
+def test_where_the_reel_out_flew_is_the_same_in_the_wind_frame_as_in_ned(log):
+    """reel_out_means' elevation and cos β cos φ go through the wind frame (frames.py) and the
+    model's wind_window_position; in NED they are the height over the distance and the unit
+    position's dot product with the mean horizontal wind's direction. FC114 flew its reel-out
+    low in the window: 18-33 deg of elevation, 24.6 on average."""
+    means = reel_out_means(log, start=FC114_REEL_OUT_START)
+    out = log.t >= FC114_REEL_OUT_START
+    position, wind = log.position_ned[out], log.wind_ned[out]
+    unit = position / np.linalg.norm(position, axis=1)[:, None]
+    downwind = np.append(wind[:, :2].mean(axis=0), 0.0)
+    downwind /= np.linalg.norm(downwind)
+    assert means["elevation_deg"] == pytest.approx(np.degrees(np.arcsin(-unit[:, 2])).mean(),
+                                                   abs=1e-9)
+    assert means["wind_cosine"] == pytest.approx((unit @ downwind).mean(), abs=1e-12)
+    assert 18.0 < np.degrees(np.arcsin(-unit[:, 2])).min() < 24.0 < means["elevation_deg"] < 25.0
+    assert means["wind_speed"] == pytest.approx(np.hypot(wind[:, 0], wind[:, 1]).mean())
+
+
 def test_a_tether_fitted_at_any_window_start_carries_the_measured_tension(log):
     """InitialState.tether_fit: tension. At FC114's t = 0 the tension is low (702 N) and the
     tether, swept crosswind, bows under its drag to be longer than its chord: the fit once

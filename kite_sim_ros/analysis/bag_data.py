@@ -13,7 +13,7 @@ from ..io.messages import (AUTOPILOT_STATE_TOPIC, AUTOPILOT_TOPICS, F_HIGH_TOPIC
                            STATIC_TOPIC_TYPES, TF_STATIC_TOPIC, TF_TOPIC, TOPIC_TYPES,
                            WINCH_MODE_TOPIC)
 from ..io.recorder import FLIGHT_STARTS, flight_info
-from ..model.observables import WORLD_FROM_NED
+from ..model.observables import WORLD_FROM_NED, wind_window_angles
 from .cycles import cycle_statistics
 
 
@@ -151,6 +151,11 @@ def flight_cycles(flight: Flight) -> list[dict]:
         extra["alpha"] = np.interp(t, *flight["telemetry/angle_of_attack"])
     position_t, position = flight["position"]
     extra["height"] = np.interp(t, position_t, position[:, 2])
+    extra["elevation"], extra["azimuth"] = wind_window_angles(
+        np.column_stack([np.interp(t, position_t, position[:, k]) for k in range(3)]))
+    if "wind" in flight:
+        wind_t, wind = flight["wind"]
+        extra["wind_speed"] = np.interp(t, wind_t, np.hypot(wind[:, 0], wind[:, 1]))
     if "telemetry/quasi_steady_force" in flight:         # recorded since the power curve
         extra["quasi_steady_force"] = np.interp(t, *flight["telemetry/quasi_steady_force"])
     return cycle_statistics(t, phases_at(flight, t), power, winch[:, 2], winch[:, 0], winch[:, 1],

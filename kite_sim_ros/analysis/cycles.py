@@ -58,13 +58,16 @@ def force_band_statistics(t, force, active, f_low, f_high, mask, suffix="") -> d
 
 def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, winch_mode=None,
                      f_low=None, f_high=None, alpha=None, height=None,
-                     quasi_steady_force=None) -> list[dict]:
+                     quasi_steady_force=None, elevation=None, azimuth=None,
+                     wind_speed=None) -> list[dict]:
     """One dict per complete cycle (a POWER start followed by the next POWER start). With the
     winch controller's mode and limits at each sample, also the force band: over the cycle and
     per phase (keys suffixed _power, _transition, _reel_in); with the kite's height, its mean
     over the cycle (the operating height a power curve's wind is read at); with the
     quasi-steady theory's force at each sample (eq 7.2), its reel-out means of force and power
-    beside the flight's."""
+    beside the flight's; with the kite's elevation β and azimuth φ (rad, φ from the wind) and
+    the wind speed at the kite, their reel-out means and that of cos β cos φ, the share of the
+    wind along the tether (eq 7.2: what the reel-out speed is taken from)."""
     t, power, force = np.asarray(t, float), np.asarray(power, float), np.asarray(force, float)
     length, v_ro, airspeed = map(lambda a: np.asarray(a, float), (length, reel_out_speed, airspeed))
     phases = np.asarray(phases)
@@ -109,6 +112,13 @@ def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, 
             f_qs = np.asarray(quasi_steady_force, float)
             cycles[-1]["force_quasi_steady_reel_out"] = _mean(f_qs, power_phase)
             cycles[-1]["power_quasi_steady_reel_out"] = _mean(f_qs * v_ro, power_phase)
+        if elevation is not None and azimuth is not None:
+            beta, phi = np.asarray(elevation, float), np.asarray(azimuth, float)
+            cycles[-1]["elevation_mean_reel_out"] = _mean(beta, power_phase)
+            cycles[-1]["wind_cosine_reel_out"] = _mean(np.cos(beta) * np.cos(phi), power_phase)
+        if wind_speed is not None:
+            cycles[-1]["wind_speed_mean_reel_out"] = _mean(np.asarray(wind_speed, float),
+                                                           power_phase)
         if band:
             cycles[-1].update(force_band_statistics(t, force, active, f_low, f_high, window))
             for phase in CYCLE_PHASES:

@@ -148,6 +148,12 @@ def wind_window_position(position):
     return math.atan2(z, math.hypot(x, y)), math.atan2(y, x), math.sqrt(x * x + y * y + z * z)
 
 
+def wind_window_angles(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Elevations and azimuths (rad, as wind_window_position's) of (n, 3) points."""
+    angles = np.array([wind_window_position(p)[:2] for p in np.asarray(positions, float)])
+    return angles.reshape(-1, 2).T
+
+
 @njit(cache=True)
 def sphere_axes(elevation: float, azimuth: float):
     """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a

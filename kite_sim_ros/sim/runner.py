@@ -50,7 +50,8 @@ class Running:
 
 # what the cycle statistics read of each step
 _CYCLE_SERIES = ("times", "phases", "powers", "forces", "lengths", "reel_speeds", "speeds",
-                 "winch_modes", "f_lows", "f_highs", "alphas", "heights", "quasi_steady_forces")
+                 "winch_modes", "f_lows", "f_highs", "alphas", "heights", "quasi_steady_forces",
+                 "elevations", "azimuths", "wind_speeds")
 
 
 def _sample(o, command: AutopilotOutput | None) -> tuple:
@@ -59,7 +60,8 @@ def _sample(o, command: AutopilotOutput | None) -> tuple:
     phase, mode, (f_low, f_high) = (("", "", (math.nan, math.nan)) if command is None else
                                     (command.phase, command.winch_mode, force_limits(command)))
     return (o.time, phase, o.power, o.tether_force_ground, o.tether_length, o.reel_out_speed,
-            o.airspeed, mode, f_low, f_high, o.angle_of_attack, o.height, o.quasi_steady_force)
+            o.airspeed, mode, f_low, f_high, o.angle_of_attack, o.height, o.quasi_steady_force,
+            o.elevation, o.azimuth, math.hypot(o.wind[0], o.wind[1]))
 
 
 class FlightStatistics:
