@@ -153,7 +153,8 @@ def power_curve_statistics(cycles, wind_speed_at, flight_height: float) -> dict:
     """What a power curve reads of one flight, over its complete cycles (kite_run --json's
     summary and kite_sweep's rows carry the same): `cycles` (how many), `mean_cycle_power`
     (W: their net energy over their duration), the spread of the cycles' mean powers, the
-    mean reel-out and reel-in energy per cycle, force and reel speeds, `band_fraction` (of the
+    mean reel-out and reel-in energy per cycle, force and reel speeds, where the reel-out flew
+    (its mean elevation, rad, and cos β cos φ), `band_fraction` (of the
     force-controlled time inside [f_low − 10 %, f_high + 10 %]; the time outside, in all and
     per phase, summed over the cycles) and `wind_at_height`
     (`wind_speed_at(z)`, m/s, at the cycles' mean height; `flight_height`, the whole flight's,
@@ -188,6 +189,8 @@ def power_curve_statistics(cycles, wind_speed_at, flight_height: float) -> dict:
         "power_quasi_steady_reel_out": reduced("power_quasi_steady_reel_out"),
         "reel_out_speed_mean": reduced("reel_out_speed_mean"),
         "reel_in_speed_mean": reduced("reel_in_speed_mean"),
+        "elevation_mean_reel_out": reduced("elevation_mean_reel_out"),
+        "wind_cosine_reel_out": reduced("wind_cosine_reel_out"),
         "time_force_controlled": float(controlled), "time_outside_band": float(outside),
         **{f"time_outside_band_{phase}": float(values(f"time_outside_band_{phase}").sum())
            for phase in CYCLE_PHASES},
