@@ -104,3 +104,32 @@ def test_a_window_whose_tension_no_tether_length_gives_is_counted(simulated):
     summary = validate(slack, settings=ReplaySettings(horizons=(0.5,), every=2.0)).summary()
     assert summary["tension_fit_missed"] == summary["windows"] == 3
     assert summary["tension_fit_worst"] > 10.0                   # 1000 % off, and more
+
+
+def test_on_fc114s_own_tether_the_replayed_tension_follows_the_log_closer():
+    """docs/validation.md, The replay's tether: FC114 flew a 2 mm tether with a quarter of the
+    thesis' EA (the pumping_cycles scenario's, as awebox has it). A tether that stiff turns each
+    decimetre of the kite's radial error into 150 N at 400 m, FC114's into 38 N: on its own
+    tether the calibrated kite's tension error over the first second of the 23 windows is 27 %
+    of the mean tension against 35 % on the thesis' (kite_validate --set tether.KEY=VALUE)."""
+    from kite_sim_ros.model.tether import TetherParameters
+    from kite_sim_ros.validation.reel_out import FC114_LOG
+    log = read_flight_log(FC114_LOG)
+    settings = ReplaySettings(horizons=(1.0,), winch="kinematic")
+    fc114 = load_scenario("pumping_cycles").tether
+    assert fc114.unit_stiffness == pytest.approx(TetherParameters().unit_stiffness / 4)
+    errors = {name: validate(log, "ap2", settings, tether=tether).summary()["horizons"]["1.0"]
+              ["tension_pct"]["rmse"] for name, tether in (("thesis", TetherParameters()),
+                                                           ("fc114", fc114))}
+    assert errors["fc114"] < 0.85 * errors["thesis"], errors
+
+
+@pytest.mark.parametrize("item, message", [
+    ("kite=ap2", "--set: kite_validate takes tether.KEY=VALUE only (got kite)"),
+    ("tether.diameter=-1", "--set: tether.diameter: must be > 0.0 (got -1.0)")])
+def test_kite_validate_refuses_a_set_that_is_not_a_tether_in_one_line(simulated, item, message):
+    done = subprocess.run(console_command("kite_validate", "kite_sim_ros.cli.validate")
+                          + [str(simulated), "--set", item], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.strip() == f"kite_validate: {message}"

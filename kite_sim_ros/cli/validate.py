@@ -2,19 +2,24 @@
 start from measured samples every --every s and fly open loop on the measured deflections, reel
 speed and wind; for each horizon the RMSE and mean error (bias) of airspeed, α, β, roll, pitch,
 p, q, r, tether tension and position over the first h seconds of every window, as a table, as
-JSON (--json, on stdout) and as figures (--out)."""
+JSON (--json, on stdout) and as figures (--out). The particle tether is the thesis' unless
+--set tether.KEY=VALUE says what the flight flew (FC114: docs/validation.md)."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
 
 from ..io.flight_log import read_flight_log
+from ..io.schema import build
+from ..model.tether import TetherParameters
 from ..validation.replay import (QUANTITIES, TETHERS, WINCH_MODES, WIND_FIELDS, ReplaySettings,
                                  validate)
 from .errors import InputError, one_line_errors
 from .progress import progress_bar
+from .run import set_overrides
 
 UNITS = {"airspeed": "m/s", "alpha": "deg", "beta": "deg", "roll": "deg", "pitch": "deg",
          "p": "deg/s", "q": "deg/s", "r": "deg/s", "tension": "N", "tension_pct": "%",
@@ -30,6 +35,16 @@ def _horizons(text: str) -> tuple:
     if not values or any(not (0.0 < v < 3600.0) for v in values):
         raise InputError(f"--horizons: every horizon must be in (0, 3600) s, got {text!r}")
     return tuple(sorted(set(values)))
+
+
+def flight_tether(items) -> TetherParameters:
+    """The tether of --set tether.KEY=VALUE items (the scenario's keys), the thesis' where left
+    out; anything but tether.* is refused in one line."""
+    overrides = set_overrides(items)
+    other = sorted(set(overrides) - {"tether"})
+    if other:
+        raise InputError(f"--set: kite_validate takes tether.KEY=VALUE only (got {other[0]})")
+    return build(TetherParameters, overrides.get("tether", {}), "--set", prefix="tether")
 
 
 def table(summary: dict) -> list[str]:
@@ -72,16 +87,20 @@ def main(argv=None) -> int:
     parser.add_argument("--tether", default="model", choices=TETHERS,
                         help="the particle tether, or the measured tension pulling the kite "
                         "(the aircraft alone; the tension not compared)")
+    parser.add_argument("--set", action="append", default=[], metavar="tether.KEY=VALUE",
+                        help="the flight's tether, as a scenario's tether keys (docs/settings.md; "
+                        "FC114's is config/scenarios/pumping_cycles.yaml's); default: the thesis'")
     parser.add_argument("--out", type=Path, help="a folder for the figures")
     parser.add_argument("--json", action="store_true", help="the summary as JSON on stdout")
     args = parser.parse_args(argv)
     settings = ReplaySettings(horizons=_horizons(args.horizons), every=args.every,
                               wind_field=args.wind, winch=args.winch, tether=args.tether)
+    tether = flight_tether(args.set)
     log = read_flight_log(args.flight)
     with progress_bar(1.0, "windows", "kite_validate") as update:
-        result = validate(log, args.kite, settings,
+        result = validate(log, args.kite, settings, tether=tether,
                           progress=lambda done, total: update(done / total))
-    summary = result.summary()
+    summary = {**result.summary(), "tether": dataclasses.asdict(tether)}
     if not result.tracks:
         raise InputError(f"{args.flight}: no window of {max(settings.horizons):g} s fits "
                          f"(the log spans {log.t[-1] - log.t[0]:.2f} s)")
