@@ -33,8 +33,10 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
+from kite_sim_ros.cli.validate import flight_tether
 from kite_sim_ros.io.flight_log import read_flight_log
 from kite_sim_ros.io.kite_files import load_kite
+from kite_sim_ros.model.tether import TetherParameters
 from kite_sim_ros.paths import resolve
 from kite_sim_ros.validation.replay import ANGLES, WINCH_MODES, ReplaySettings, errors, validate
 
@@ -93,9 +95,9 @@ def kite_with(kite, values):
     return kite
 
 
-def residuals(kite, log, settings, samples: int) -> np.ndarray:
+def residuals(kite, log, settings, samples: int, tether: TetherParameters) -> np.ndarray:
     """Every sample's error over its target, each window padded to `samples` with ENDED."""
-    result = validate(log, kite, settings)
+    result = validate(log, kite, settings, tether=tether)
     parts = []
     for track in result.tracks:
         e = errors(track, HORIZON)
@@ -128,7 +130,11 @@ def main(argv=None) -> int:
                         help="with --tether model: the drum at the measured reel speed, the "
                         "measured tension, or the reel speed with the length budget's slow "
                         "rate (default; docs/validation.md)")
+    parser.add_argument("--set", action="append", default=[], metavar="tether.KEY=VALUE",
+                        help="with --tether model: the flight's tether, as kite_validate's "
+                        "--set (default: the thesis')")
     args = parser.parse_args(argv)
+    tether = flight_tether(args.set)
     log = read_flight_log(args.flight)
     kite = load_kite(args.kite)
     settings = ReplaySettings(horizons=(HORIZON,), every=1.0, tether=args.tether,
@@ -147,7 +153,7 @@ def main(argv=None) -> int:
     def fun(z):
         count[0] += 1
         u = z - 1.0
-        r = residuals(kite_with(kite, low + u * span), log, settings, samples)
+        r = residuals(kite_with(kite, low + u * span), log, settings, samples, tether)
         cost = float(r @ r)
         print(f"  evaluation {count[0]:3d} ({time.monotonic() - clock:5.0f} s): cost {cost:10.1f}"
               f"  " + " ".join(f"{v:+.3f}" for v in low + u * span), flush=True)
@@ -158,18 +164,20 @@ def main(argv=None) -> int:
                for tether, winch in (("measured", "speed"), ("model", "speed"),
                                      ("model", "kinematic"))}
     for mode, report in reports.items():
-        print(f"before ({mode}): {summary_line(validate(log, kite, report))}", flush=True)
+        print(f"before ({mode}): {summary_line(validate(log, kite, report, tether=tether))}",
+              flush=True)
     fit = least_squares(fun, 1.0 + start, bounds=(1.0, 2.0), diff_step=0.02, x_scale=1.0,
                         max_nfev=args.max_evaluations)
     values = low + (fit.x - 1.0) * span
     calibrated = kite_with(kite, values)
     for mode, report in reports.items():
-        print(f"after ({mode}):  {summary_line(validate(log, calibrated, report))}")
+        print(f"after ({mode}):  {summary_line(validate(log, calibrated, report, tether=tether))}")
     print(f"{'parameter':42s} {'prior':>8s} {'fitted':>8s}  bounds")
     for p, v in zip(PARAMETERS, values):
         print(f"{p.path:42s} {p.prior:8.3f} {v:8.3f}  [{p.low:g}, {p.high:g}]  {p.why}")
     write_yaml(resolve(args.kite, "kites", suffixes=(".yaml", ".yml")), args.out, values,
-               f"{args.flight.name} (--tether {args.tether} --winch {args.winch}, "
+               f"{args.flight.name} (--tether {args.tether} --winch {args.winch}"
+               + "".join(f" --set {item}" for item in args.set) + ", "
                f"{fit.nfev} evaluations)")
     print(f"wrote {args.out}")
     return 0
