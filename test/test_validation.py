@@ -108,20 +108,20 @@ def test_a_window_whose_tension_no_tether_length_gives_is_counted(simulated):
 
 def test_on_fc114s_own_tether_the_replayed_tension_follows_the_log_closer():
     """docs/validation.md, The replay's tether: FC114 flew a 2 mm tether with a quarter of the
-    thesis' EA (the pumping_cycles scenario's, as awebox has it). A tether that stiff turns each
-    decimetre of the kite's radial error into 150 N at 400 m, FC114's into 38 N: on its own
+    thesis' EA (the pumping_cycles scenario's, as awebox has it). At 400 m the thesis' tether
+    turns each decimetre of the kite's radial error into 150 N, FC114's into 38 N: on its own
     tether the calibrated kite's tension error over the first second of the 23 windows is 27 %
     of the mean tension against 35 % on the thesis' (kite_validate --set tether.KEY=VALUE)."""
     from kite_sim_ros.model.tether import TetherParameters
     from kite_sim_ros.validation.reel_out import FC114_LOG
     log = read_flight_log(FC114_LOG)
-    settings = ReplaySettings(horizons=(1.0,), winch="kinematic")
+    settings = ReplaySettings(winch="kinematic")           # kite_validate's horizons, to 5 s
     fc114 = load_scenario("pumping_cycles").tether
     assert fc114.unit_stiffness == pytest.approx(TetherParameters().unit_stiffness / 4)
     errors = {name: validate(log, "ap2", settings, tether=tether).summary()["horizons"]["1.0"]
               ["tension_pct"]["rmse"] for name, tether in (("thesis", TetherParameters()),
                                                            ("fc114", fc114))}
-    assert errors["fc114"] < 0.85 * errors["thesis"], errors
+    assert errors["fc114"] < 0.85 * errors["thesis"], errors     # 27 and 35 %
 
 
 @pytest.mark.parametrize("item, message", [
