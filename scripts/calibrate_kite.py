@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
+from kite_sim_ros.cli.errors import one_line_errors
 from kite_sim_ros.cli.validate import flight_tether
 from kite_sim_ros.io.flight_log import read_flight_log
 from kite_sim_ros.io.kite_files import load_kite
@@ -117,6 +118,7 @@ def _number(value) -> str:
     return "-" if value is None else f"{value:.2f}"
 
 
+@one_line_errors("calibrate_kite.py")
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("flight", type=Path)
@@ -159,9 +161,9 @@ def main(argv=None) -> int:
               f"  " + " ".join(f"{v:+.3f}" for v in low + u * span), flush=True)
         return np.concatenate([r, PRIOR_WEIGHT * (u - prior)])
 
-    reports = {f"{tether}, {winch}": ReplaySettings(horizons=(1.0, 2.0), every=1.0,
-                                                    tether=tether, winch=winch)
-               for tether, winch in (("measured", "speed"), ("model", "speed"),
+    reports = {f"{pull}, {drum}": ReplaySettings(horizons=(1.0, 2.0), every=1.0,
+                                                 tether=pull, winch=drum)
+               for pull, drum in (("measured", "speed"), ("model", "speed"),
                                      ("model", "kinematic"))}
     for mode, report in reports.items():
         print(f"before ({mode}): {summary_line(validate(log, kite, report, tether=tether))}",

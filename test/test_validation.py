@@ -125,7 +125,7 @@ def test_on_fc114s_own_tether_the_replayed_tension_follows_the_log_closer():
 
 
 @pytest.mark.parametrize("item, message", [
-    ("kite=ap2", "--set: kite_validate takes tether.KEY=VALUE only (got kite)"),
+    ("kite=ap2", "--set: only the flight's tether.KEY=VALUE is taken (got kite)"),
     ("tether.diameter=-1", "--set: tether.diameter: must be > 0.0 (got -1.0)")])
 def test_kite_validate_refuses_a_set_that_is_not_a_tether_in_one_line(simulated, item, message):
     done = subprocess.run(console_command("kite_validate", "kite_sim_ros.cli.validate")

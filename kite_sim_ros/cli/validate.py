@@ -43,7 +43,7 @@ def flight_tether(items) -> TetherParameters:
     overrides = set_overrides(items)
     other = sorted(set(overrides) - {"tether"})
     if other:
-        raise InputError(f"--set: kite_validate takes tether.KEY=VALUE only (got {other[0]})")
+        raise InputError(f"--set: only the flight's tether.KEY=VALUE is taken (got {other[0]})")
     return build(TetherParameters, overrides.get("tether", {}), "--set", prefix="tether")
 
 
