@@ -32,9 +32,9 @@ from kite_sim_ros.io.messages import AUTOPILOT_STATE_TOPIC
 from kite_sim_ros.model.observables import wind_window_angles
 from kite_sim_ros.sim.runner import run_scenario
 from kite_sim_ros.sim.scenario import load_scenario
-from kite_sim_ros.validation.frames import WindFrame
 from kite_sim_ros.validation.reel_out import (FC114_CYCLE, FC114_LOG, FC114_REEL_OUT_START,
-                                              reel_out_means)
+                                              on_the_flights_pattern_and_law, reel_out_means,
+                                              wind_window_track)
 
 COLUMNS = ("mean_power_kW", "cycle_s", "tension_kN", "reel_speed", "reel_out_power_kW",
            "airspeed", "alpha_deg", "stroke_m", "elevation_deg", "wind_cosine", "wind_speed")
@@ -74,8 +74,7 @@ def reel_out_tracks(folder: Path) -> list[dict]:
 def flight_track(log) -> dict:
     """FC114's reel-out as reel_out_tracks has the model's, in the frame of its mean wind."""
     out = log.t >= FC114_REEL_OUT_START
-    position = WindFrame.of_wind(log.wind_ned[out]).to_world(log.position_ned[out])
-    elevation, azimuth = np.degrees(wind_window_angles(position))
+    elevation, azimuth = np.degrees(wind_window_track(log, out))
     return {"elevation": elevation, "azimuth": azimuth, "tension": log.tether_tension[out],
             "speed": log.tether_speed[out]}
 
@@ -135,9 +134,8 @@ def main(argv=None) -> int:
     print(f"{'':22s}" + "".join(f"{c:>18s}" for c in COLUMNS))
     print(f"{'FC114':22s}" + "".join(f"{flight[c]:18.2f}" for c in COLUMNS), flush=True)
     with tempfile.TemporaryDirectory() as scratch:
-        tracks = {}
         for i, kite in enumerate(args.kites):
-            scenario = dataclasses.replace(load_scenario("pumping_cycles"), kite=kite)
+            scenario = load_scenario("pumping_cycles", {"kite": kite})
             folder = Path(scratch) / kite if args.figure and i == 0 else None
             rows = kite_rows(fly(scenario, args.seconds, folder))
             for j, row in enumerate(rows):
@@ -146,22 +144,16 @@ def main(argv=None) -> int:
             if not rows:
                 print(f"{kite}: no complete cycle in {args.seconds:g} s")
             if folder is not None:
-                tracks["shipped"] = reel_out_tracks(folder)
-                tracks["scenario"] = scenario
+                shipped = reel_out_tracks(folder)
+                shipped_law = scenario.autopilot.winch_control.speed_law_gain
         if args.figure:
             # the flight's own pattern elevation and speed law, read off the log
-            scenario = tracks["scenario"]
-            law = flight["speed_law_gain"]
-            settings = scenario.autopilot
-            on_flights = dataclasses.replace(scenario, autopilot=dataclasses.replace(
-                settings,
-                winch_control=dataclasses.replace(settings.winch_control, speed_law_gain=law),
-                power=dataclasses.replace(settings.power, pattern=dataclasses.replace(
-                    settings.power.pattern, elevation_deg=flight["elevation_deg"]))))
+            on_flights = load_scenario("pumping_cycles", {"kite": args.kites[0],
+                                                          **on_the_flights_pattern_and_law(flight)})
             folder = Path(scratch) / "on_flights"
             fly(on_flights, 70.0, folder)
-            draw(args.figure, flight_track(log), tracks["shipped"], reel_out_tracks(folder)[0],
-                 settings.winch_control.speed_law_gain, law)
+            draw(args.figure, flight_track(log), shipped, reel_out_tracks(folder)[0],
+                 shipped_law, flight["speed_law_gain"])
     return 0
 
 

@@ -356,11 +356,12 @@ def test_on_the_flights_pattern_and_speed_law_the_first_reel_out_is_the_flights(
     from kite_sim_ros.io.flight_log import read_flight_log
     from kite_sim_ros.sim.runner import build
     from kite_sim_ros.sim.scenario import load_scenario
-    from kite_sim_ros.validation.reel_out import FC114_LOG, FC114_REEL_OUT_START, reel_out_means
+    from kite_sim_ros.validation.reel_out import (FC114_LOG, FC114_REEL_OUT_START,
+                                                  on_the_flights_pattern_and_law, reel_out_means)
     flight = reel_out_means(read_flight_log(FC114_LOG), start=FC114_REEL_OUT_START)
-    scenario = load_scenario("pumping_cycles", {"autopilot": {
-        "winch_control": {"speed_law_gain": flight["speed_law_gain"]},
-        "power": {"pattern": {"elevation_deg": flight["elevation_deg"]}}}})
+    assert flight["speed_law_gain"] == pytest.approx(0.156, abs=0.001)
+    scenario = load_scenario("pumping_cycles", on_the_flights_pattern_and_law(flight))
+    assert scenario.autopilot.power.pattern.elevation_deg == flight["elevation_deg"]
     sim, _ = build(scenario)
     autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
     dt, samples = 1.0 / scenario.rate_hz, []

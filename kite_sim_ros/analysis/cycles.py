@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.autopilot import FORCE_MODES
+from ..model.observables import wind_cosine
 
 REEL_OUT_PHASES = ("power", "transition")
 # a wind in the operating envelope (issue 20): a crash-free flight with this many consecutive
@@ -115,7 +116,7 @@ def cycle_statistics(t, phases, power, force, length, reel_out_speed, airspeed, 
         if elevation is not None and azimuth is not None:
             beta, phi = np.asarray(elevation, float), np.asarray(azimuth, float)
             cycles[-1]["elevation_mean_reel_out"] = _mean(beta, power_phase)
-            cycles[-1]["wind_cosine_reel_out"] = _mean(np.cos(beta) * np.cos(phi), power_phase)
+            cycles[-1]["wind_cosine_reel_out"] = _mean(wind_cosine(beta, phi), power_phase)
         if wind_speed is not None:
             cycles[-1]["wind_speed_mean_reel_out"] = _mean(np.asarray(wind_speed, float),
                                                            power_phase)

@@ -154,6 +154,13 @@ def wind_window_angles(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return angles.reshape(-1, 2).T
 
 
+def wind_cosine(elevation, azimuth):
+    """cos β cos φ of elevations β and azimuths φ from the wind (rad; arrays): the share of the
+    wind along the tether, which eq 7.2 takes the reel-out speed from
+    (quasi_steady_tether_force's radial term, there in scalars for the step)."""
+    return np.cos(elevation) * np.cos(azimuth)
+
+
 @njit(cache=True)
 def sphere_axes(elevation: float, azimuth: float):
     """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..io.flight_log import FlightLog
-from ..model.observables import wind_window_angles
+from ..model.observables import wind_cosine, wind_window_angles
 from ..paths import config_dir
 from .frames import WindFrame
 
@@ -26,6 +26,22 @@ def reeled_length(log: FlightLog) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
+def wind_window_track(log: FlightLog, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Elevation and azimuth (rad) of the aircraft at the selected samples, in the wind window
+    of their mean wind (validation/frames.py), as the model's are in its wind frame."""
+    frame = WindFrame.of_wind(log.wind_ned[samples])
+    return wind_window_angles(frame.to_world(log.position_ned[samples]))
+
+
+def on_the_flights_pattern_and_law(means: dict) -> dict:
+    """Scenario overrides that fly the autopilot's reel-out where a flight flew its own
+    (docs/validation.md, The reel-out flown where the flight flew it): the figure of eight's
+    attractors at the flight's mean elevation and the winch on its speed law, both from
+    reel_out_means."""
+    return {"autopilot": {"winch_control": {"speed_law_gain": means["speed_law_gain"]},
+                          "power": {"pattern": {"elevation_deg": means["elevation_deg"]}}}}
+
+
 def reel_out_means(log: FlightLog, start: float = -math.inf, end: float = math.inf) -> dict:
     """Over start <= t <= end: mean tension (kN), reel speed (m/s), mechanical power (kW, the
     mean of tension x speed), airspeed (m/s), α (deg), the tether reeled out (m); and where the
@@ -38,13 +54,13 @@ def reel_out_means(log: FlightLog, start: float = -math.inf, end: float = math.i
     tension, speed = log.tether_tension[out], log.tether_speed[out]
     reeled = reeled_length(log)[out]
     wind = log.wind_ned[out]
-    elevation, azimuth = wind_window_angles(WindFrame.of_wind(wind).to_world(log.position_ned[out]))
+    elevation, azimuth = wind_window_track(log, out)
     return {"tension_kN": 1e-3 * float(np.mean(tension)), "reel_speed": float(np.mean(speed)),
             "reel_out_power_kW": 1e-3 * float(np.mean(tension * speed)),
             "airspeed": float(np.mean(log.airspeed[out])),
             "alpha_deg": math.degrees(float(np.mean(log.alpha[out]))),
             "stroke_m": float(reeled[-1] - reeled[0]),
             "elevation_deg": math.degrees(float(np.mean(elevation))),
-            "wind_cosine": float(np.mean(np.cos(elevation) * np.cos(azimuth))),
+            "wind_cosine": float(np.mean(wind_cosine(elevation, azimuth))),
             "wind_speed": float(np.mean(np.hypot(wind[:, 0], wind[:, 1]))),
             "speed_law_gain": float(np.sum(speed * np.sqrt(tension)) / np.sum(tension))}
