@@ -221,7 +221,8 @@ def test_the_analytic_derivatives_of_the_air_forces_equal_finite_differences(fly
     # elevator, the parasite and the fuselage drag, the tether's drag), in a sheared wind
     sim = flying
     pid, _, z0, alpha, _ = Environment(profile=profile).profile_parameters()
-    m = sim.model._replace(profile=pid, z0=z0, alpha=alpha, tail_downwash=1.2,
+    m = sim.model._replace(wind=sim.model.wind._replace(profile=pid, z0=z0, alpha=alpha),
+                           tail_downwash=1.2,
                            flap_tau=np.array([0.0, 0.0, 0.6, 0.0]), parasite_drag_area=0.08,
                            fuselage_wetted_area=1.1, fuselage_form_factor=1.2,
                            fuselage_length=1.6)
@@ -264,7 +265,7 @@ def test_in_still_air_the_air_forces_derivatives_are_zero(flying):
     # every air force is quadratic in the apparent wind: at none (no wind, the kite at rest)
     # its derivatives vanish, where the flow angles have none
     sim = flying
-    m = sim.model._replace(v_ref=0.0)
+    m = sim.model._replace(wind=sim.model.wind._replace(v_ref=0.0))
     n_p = sim.n_particles
     n3, n2 = 3 * n_p, 3 * n_p + 1
     y = sim.stepper.y.copy()

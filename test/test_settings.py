@@ -117,10 +117,10 @@ def test_parameters_set_in_flight_apply_or_are_refused_with_the_reason(context):
         # the wind, as an integer literal: applied from the next step on
         result, = node.set_parameters([Parameter("environment.v_ref", value=12)])
         assert result.successful, result.reason
-        assert sim.environment.v_ref == 12.0 and sim.model.v_ref == 12.0
+        assert sim.environment.v_ref == 12.0 and sim.model.wind.v_ref == 12.0
         node._step(0.0)
         o = sim.observation
-        assert o.wind[0] == pytest.approx(float(wind_velocity(o.position[2], sim.model)))
+        assert o.wind[0] == pytest.approx(float(wind_velocity(o.position[2], sim.model.wind)))
         # one step moves the kite by far less than the profile changes over: the ratio of v_ref
         assert o.wind[0] / before == pytest.approx(12.0 / v_ref, rel=1e-2)
         # what the model is built from is read at start only: refused, and nothing changes

@@ -392,6 +392,31 @@ def test_the_simulators_surfaces_never_move_faster_than_their_rate_limit():
     assert np.all(np.abs(deflections) <= sim.limits * (1 + 1e-12))
 
 
+def test_the_compiled_entries_fly_as_the_dispatchers_and_follow_a_new_model():
+    # sim/compiled.py skips numba's typing of the arguments: a wrong entry would read the
+    # arguments with another layout. Through the entries and through the dispatchers the same
+    # flight, also after a new wind replaces the model (the entries are looked up again)
+    from kite_sim_ros.sim import radau_iia
+    from kite_sim_ros.sim.observation import kite_values
+
+    def fly(through_entries):
+        sim = Simulator("ap2", environment=Environment(v_ref=9.0))
+        rows = []
+        for k in range(60):
+            if k == 30:
+                sim.set_environment(Environment(v_ref=11.0, profile="log"))
+            if not through_entries:
+                sim.stepper._advance, sim._kite_values = radau_iia.advance, kite_values
+            o = sim.step(0.02, Inputs(aileron=math.radians(2.0), winch_speed=1.0))
+            rows.append(np.concatenate([sim.stepper.y, [o.airspeed, o.tether_force_ground]]))
+        if through_entries:
+            assert sim.stepper._advance is not radau_iia.advance
+            assert sim._kite_values is not kite_values
+        return np.array(rows)
+
+    assert np.array_equal(fly(True), fly(False))
+
+
 def test_set_wind_turns_and_scales_the_profile_to_the_wind_at_a_height():
     """A replayed wind (validation): at the given height the wind is the given 3-D vector, below
     it the profile scaled to it (the tether's drag sees it slow towards the ground)."""
@@ -400,15 +425,15 @@ def test_set_wind_turns_and_scales_the_profile_to_the_wind_at_a_height():
     wind = np.array([9.0, -3.0, 0.8])
     sim.set_wind(wind, 150.0)
     out = np.zeros(3)
-    wind_vector(150.0, sim.model, out)
+    wind_vector(150.0, sim.model.wind, out)
     assert np.allclose(out, wind, rtol=1e-12)
-    wind_vector(40.0, sim.model, out)
-    ratio = wind_velocity(40.0, sim.model) / wind_velocity(150.0, sim.model)
+    wind_vector(40.0, sim.model.wind, out)
+    ratio = wind_velocity(40.0, sim.model.wind) / wind_velocity(150.0, sim.model.wind)
     assert 0.8 < ratio < 1.0 and np.allclose(out, ratio * wind, rtol=1e-12)
     obs = sim.step(0.02)
     assert np.allclose(obs.wind / np.linalg.norm(obs.wind), wind / np.linalg.norm(wind))
     sim.set_environment(Environment(v_ref=8.0))               # back along x_W
-    wind_vector(150.0, sim.model, out)
+    wind_vector(150.0, sim.model.wind, out)
     assert out[1] == out[2] == 0.0 and out[0] > 8.0
 
 

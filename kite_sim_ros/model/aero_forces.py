@@ -18,7 +18,7 @@ def _unit(x, y, z):
     return x / n, y / n, z / n
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def body_axes(p1, p2, p3, p4, e_x, e_y, e_z):
     """Unit vectors of F_B from the particles (eq 5.33-5.35): e_x = unit(p1 - p4),
     e_y = unit(p2 - p3), e_z = unit(e_x × e_y)."""
@@ -29,7 +29,7 @@ def body_axes(p1, p2, p3, p4, e_x, e_y, e_z):
                                    e_x[0] * e_y[1] - e_x[1] * e_y[0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def dihedral_axes(e_y, e_z, dihedral, side, e_ys, e_zs):
     """Span and normal axes of a wing half, F_B turned about x_B by the dihedral so that the
     half's span axis rises towards its tip (Appendix E); side +1 right wing, -1 left wing."""
@@ -39,7 +39,7 @@ def dihedral_axes(e_y, e_z, dihedral, side, e_ys, e_zs):
         e_zs[k] = s * e_y[k] + c * e_z[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def flow_angle(v_a, e_x, e_n):
     """Signed flow angle in the plane of e_x and e_n (eq 5.41-5.44, signed): atan2(w, u) with
     u = -v_a·e_x and w = -v_a·e_n the kite's air-relative velocity components. With e_n the
@@ -49,7 +49,7 @@ def flow_angle(v_a, e_x, e_n):
     return math.atan2(w, u), math.sqrt(u * u + w * w)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def control_surface_angle(deflection, flap_fraction):
     """Extra angle of attack of a deflected flap by the equivalent flat plate (eq 5.45-5.50):
     c_eff/c = sqrt((1-f)² + f² + 2(1-f) f cos δ), α_cs = asin(f sin δ / (c_eff/c))."""
@@ -66,7 +66,7 @@ def thin_aerofoil_flap_factor(flap_fraction: float) -> float:
     return 1.0 - (theta - math.sin(theta)) / math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def flap_angle(deflection, flap_fraction, tau, effectiveness):
     """A deflected flap's added angle of attack: the equivalent flat plate's (eq 5.45-5.46) when
     tau is 0, the thin aerofoil's τ δ otherwise; times the effectiveness (§3.8)."""
@@ -75,14 +75,14 @@ def flap_angle(deflection, flap_fraction, tau, effectiveness):
     return effectiveness * tau * deflection
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tail_downwash_angle(wing_cl, kappa, wing_aspect_ratio):
     """The wing's downwash at the horizontal tail, ε = κ 2 C_L,w / (π AR_w) (§3.8; the far
     field of an elliptic wing's trailing vortices at κ = 1)."""
     return kappa * 2.0 * wing_cl / (math.pi * wing_aspect_ratio)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def parasite_drag(v_a, rho, drag_area, force):
     """The non-lifting parts' drag on m0 (§3.8), added into `force`:
     D = ½ rho |v_a|² (C_D S) unit(v_a)."""
@@ -92,7 +92,7 @@ def parasite_drag(v_a, rho, drag_area, force):
     force[2] += scale * v_a[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def surface_force(v_a, lift_axis, alpha_eff, speed_proj, rho, area, table, force):
     """Lift and drag of one surface on its particle (eq 5.51-5.62), added into `force`:
     L = ½ rho |v_a,proj|² S C_L unit(v_a × lift_axis), D = ½ rho |v_a|² S C_D unit(v_a).
@@ -119,7 +119,7 @@ def surface_force(v_a, lift_axis, alpha_eff, speed_proj, rho, area, table, force
     return cl, cd, cm
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def moment_couple(moment, axis, nose_tail_distance, f_nose, f_tail):
     """A surface moment as a couple on m1 (nose) and m4 (tail) (eq 5.63-5.66): -(M/d) axis on m1,
     +(M/d) axis on m4; axis e_z for a pitching moment (M > 0 nose up), e_y for the VT's yawing

@@ -126,13 +126,13 @@ def full_envelope_table(alpha_deg, cl, cd, cm, camber_pct: float, aspect_ratio: 
     return AeroTable(samples, *out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def wrap_angle(alpha):
     """An angle in rad wrapped into [-π, π)."""
     return (alpha + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def aero_lookup(coefficients, alpha):
     """C_L, C_D, C_M at α (rad, any value) by O(1) linear interpolation in a uniform table (§5.2.3)."""
     n = coefficients.shape[0]

@@ -61,7 +61,7 @@ def make_air_jacobian_workspace() -> AirJacobianWorkspace:
 
 # --- tangents of vector operations ------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def unit_tangent(v, dv, u, du):
     """u = v/|v| and du = (I - u uᵀ) dv / |v|; returns |v|. u, du may be v, dv (in place)."""
     norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
@@ -74,7 +74,7 @@ def unit_tangent(v, dv, u, du):
     return norm
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def cross_tangent(a, da, b, db, out, dout):
     """out = a × b and dout = da × b + a × db."""
     out[0] = a[1] * b[2] - a[2] * b[1]
@@ -86,7 +86,7 @@ def cross_tangent(a, da, b, db, out, dout):
         dout[2, k] = da[0, k] * b[1] - da[1, k] * b[0] + a[0] * db[1, k] - a[1] * db[0, k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def quadratic_drag_tangent(v, dv, rho, drho, coefficient, dcoefficient, out):
     """The tangent of F = ½ ρ c |v| v, added into out:
     ½ [(dρ c + ρ dc) |v| v + ρ c ((v̂·dv) v + |v| dv)] (v the flow, c a drag area)."""
@@ -103,7 +103,7 @@ def quadratic_drag_tangent(v, dv, rho, drho, coefficient, dcoefficient, out):
 
 # --- the kite ---------------------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def difference_tangent(i, j, dout):
     """The tangent of p_i - p_j over the kite's columns."""
     dout[:, :] = 0.0
@@ -112,7 +112,7 @@ def difference_tangent(i, j, dout):
         dout[c, 3 * j + c] = -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def body_axes_tangent(kite_pos, aw):
     """e_x = unit(p1 - p4), e_y = unit(p2 - p3), e_z = unit(e_x × e_y) (eq 5.33-5.35) with their
     tangents, into aw.vec / aw.dvec rows EX, EY, EZ; returns d14 = |p1 - p4| (tangent ±e_x on
@@ -135,7 +135,7 @@ def body_axes_tangent(kite_pos, aw):
     return d14
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def combine_tangent(a, ia, b, ib, v, dv, out):
     """v[out] = a v[ia] + b v[ib] and its tangent (the dihedral axes, aero_forces.dihedral_axes)."""
     for c in range(3):
@@ -144,25 +144,25 @@ def combine_tangent(a, ia, b, ib, v, dv, out):
             dv[out, c, k] = a * dv[ia, c, k] + b * dv[ib, c, k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def apparent_wind_tangent(k, p, vel, m, aw):
     """v_a = v_w(z) - v at kite particle k into aw.vec[V_AIR] with its tangent (-I on the
     velocity, the shear on the height), and ρ(z) with its tangent into aw.dscal[D_RHO]."""
     v_air, dv_air, drho = aw.vec[V_AIR], aw.dvec[V_AIR], aw.dscal[D_RHO]
-    wind_vector(p[2], m, v_air)
-    shear = wind_velocity_slope(p[2], m)
+    wind_vector(p[2], m.wind, v_air)
+    shear = wind_velocity_slope(p[2], m.wind)
     dv_air[:, :] = 0.0
     drho[:] = 0.0
     for c in range(3):
         v_air[c] -= vel[c]
         dv_air[c, KITE_VELOCITY + 3 * k + c] = -1.0
-        dv_air[c, 3 * k + 2] = shear * m.wind_direction[c]
+        dv_air[c, 3 * k + 2] = shear * m.wind.direction[c]
     rho = air_density(p[2], m.rho_0)
     drho[3 * k + 2] = -rho / DENSITY_SCALE_HEIGHT
     return rho
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def flow_angle_tangent(v, dv, normal, dscal):
     """α = atan2(w, u), |v_a,proj| = √(u² + w²), u = -v_a·e_x, w = -v_a·e_n (eq 5.41-5.44), with
     dα = (u dw - w du)/(u² + w²) and d|v_a,proj| = (u du + w dw)/|v_a,proj| into dscal."""
@@ -185,7 +185,7 @@ def flow_angle_tangent(v, dv, normal, dscal):
     return math.atan2(w, u), speed
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def lift_tangent(q, cl, dcl_dalpha, axis, sign, aw, out):
     """The tangent of L = q C_L unit(v_a × sign·axis) (eq 5.51-5.56), q = ½ ρ |v_a,proj|² S with
     its tangent in aw.dscal[D_Q], the axis the row `axis` of aw.vec (the fin's is -e_z: sign
@@ -201,7 +201,7 @@ def lift_tangent(q, cl, dcl_dalpha, axis, sign, aw, out):
             out[c, k] += size * v[CROSS, c] + sign * q * cl * dv[CROSS, c, k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def couple_tangent(moment, d14, axis, aw, nose, tail):
     """The tangent of the couple ∓(M/d14) axis on m1/m4 (eq 5.63-5.66), M's tangent in
     aw.dscal[D_MOMENT], d14's in aw.dscal[D_D14]."""
@@ -316,15 +316,15 @@ def segment_drag_tangent(p_a, p_b, v_a, v_b, m, aw):
     ds[:, :] = 0.0
     out[:, :] = 0.0
     z_mid = 0.5 * (p_a[2] + p_b[2])
-    wind_vector(z_mid, m, v[V_AIR])
-    shear = wind_velocity_slope(z_mid, m)
+    wind_vector(z_mid, m.wind, v[V_AIR])
+    shear = wind_velocity_slope(z_mid, m.wind)
     rho = air_density(z_mid, m.rho_0)
     for c in range(3):
         v[SPAN, c] = p_b[c] - p_a[c]
         dv[SPAN, c, c] = -1.0
         dv[SPAN, c, 3 + c] = 1.0
         v[V_AIR, c] -= 0.5 * (v_a[c] + v_b[c])
-        dv[V_AIR, c, 2] = dv[V_AIR, c, 5] = 0.5 * shear * m.wind_direction[c]
+        dv[V_AIR, c, 2] = dv[V_AIR, c, 5] = 0.5 * shear * m.wind.direction[c]
         dv[V_AIR, c, 6 + c] = dv[V_AIR, c, 9 + c] = -0.5
     ds[D_RHO, 2] = ds[D_RHO, 5] = -0.5 * rho / DENSITY_SCALE_HEIGHT
     length = unit_tangent(v[SPAN], dv[SPAN], v[SPAN], dv[SPAN])
@@ -345,7 +345,7 @@ def segment_drag_tangent(p_a, p_b, v_a, v_b, m, aw):
                            length * m.tether_diameter * m.tether_drag_coefficient, ds[D_COEF], out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def scatter_segment(a, b, masses, out, jx, jv):
     """Half the segment's drag acts on each end (dynamics.tether_drag_forces): its tangent into
     the rows of a and b of ∂a/∂x and ∂a/∂v; a < 0 is the fixed ground."""

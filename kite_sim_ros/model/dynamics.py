@@ -37,6 +37,19 @@ DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, DIAG_FUSELAGE_CF, DIAG_ON_GROUND, DIA
 N_DIAG = 5
 
 
+class WindField(NamedTuple):
+    """The wind profile of the model (§5.4): v_w(z) = v_ref wind_factor(z) along `direction`.
+    Kept apart from ModelArrays so that the functions evaluated per particle receive a few
+    numbers instead of the whole model (numba hands a tuple over field by field)."""
+    v_ref: float
+    direction: np.ndarray          # (3,) the profile's wind direction in the world frame: x_W
+    profile: int
+    z_ref: float
+    z0: float
+    alpha: float
+    k_profile: float
+
+
 class ModelArrays(NamedTuple):
     """Everything constant the equations need, as numba-friendly arrays and numbers."""
     n_segments: int
@@ -66,13 +79,7 @@ class ModelArrays(NamedTuple):
     fuselage_wetted_area: float    # 0: no fuselage
     fuselage_form_factor: float
     fuselage_length: float
-    v_ref: float
-    wind_direction: np.ndarray     # (3,) the profile's wind direction in the world frame: x_W
-    profile: int
-    z_ref: float
-    z0: float
-    alpha: float
-    k_profile: float
+    wind: WindField                # the wind profile (a small tuple: cheap to hand to a function)
     rho_0: float
     gravity: float
     winch: np.ndarray              # WinchParameters.packed()
@@ -89,28 +96,30 @@ def moving_particles(n_segments: int) -> int:
     return max(n_segments - 1, 0) + N_KITE
 
 
-@njit(cache=True)
-def wind_velocity(z, m):
-    """Wind at height z, along +x_W (§5.4)."""
-    return m.v_ref * wind_factor(z, m.profile, m.z_ref, m.z0, m.alpha, m.k_profile)
+@njit(cache=True, inline='always')
+def wind_velocity(z, wind):
+    """Wind speed at height z of the WindField `wind` (§5.4)."""
+    return wind.v_ref * wind_factor(z, wind.profile, wind.z_ref, wind.z0, wind.alpha,
+                                    wind.k_profile)
 
 
 @njit(cache=True)
-def wind_velocity_slope(z, m):
+def wind_velocity_slope(z, wind):
     """dv_w/dz at height z (the wind shear, for the analytic Jacobian)."""
-    return m.v_ref * wind_factor_slope(z, m.profile, m.z_ref, m.z0, m.alpha, m.k_profile)
+    return wind.v_ref * wind_factor_slope(z, wind.profile, wind.z_ref, wind.z0, wind.alpha,
+                                          wind.k_profile)
 
 
-@njit(cache=True)
-def wind_vector(z, m, out):
+@njit(cache=True, inline='always')
+def wind_vector(z, wind, out):
     """The wind at height z: v_w(z) along the wind's direction (x_W; any 3-D direction in the
     replay of a flight log, Simulator.set_wind)."""
-    speed = wind_velocity(z, m)
+    speed = wind_velocity(z, wind)
     for c in range(3):
-        out[c] = speed * m.wind_direction[c]
+        out[c] = speed * wind.direction[c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def particle_masses(tether_length, m, masses):
     """Masses of the moving particles (§5.5): inner tether particles m_tp, and m0 carrying the
     kite's m0 plus half a tether particle (tpn is merged with it)."""
@@ -127,14 +136,14 @@ def particle_masses(tether_length, m, masses):
     masses[ko] += 0.5 * m_tp
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def gravity_forces(masses, g, forces):
     """Weight of every particle, -m g e_z (§5.7)."""
     for i in range(masses.shape[0]):
         forces[i, 2] -= masses[i] * g
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def ground_forces(pos, vel, masses, ko, m, forces, diag):
     """The ground under every moving particle (docs/model.md §5.3): the count of particles on
     it and the normal force on the kite's into diag."""
@@ -148,7 +157,7 @@ def ground_forces(pos, vel, masses, ko, m, forces, diag):
                     diag[DIAG_KITE_GROUND] += f_n
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def kite_link_forces(pos, vel, ko, m, buf, forces):
     """The 13 spring-dampers of the kite, equally stiff in tension and compression (§5.1.2)."""
     for k in range(m.links.shape[0]):
@@ -160,7 +169,7 @@ def kite_link_forces(pos, vel, ko, m, buf, forces):
             forces[i, c] -= buf[c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
     """The reeling tether (§5.5): n segments from the fixed ground particle to m0, springs and
     dampers scaled with the segment length, perpendicular drag split to the segment ends.
@@ -169,7 +178,7 @@ def tether_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
     tether_drag_forces(pos, vel, m, origin, buf, forces, 0, m.n_segments)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
     """The segments' spring-dampers (eq 5.23), which only pull, with length-scaled k_s, k_d
     (§5.5); the tension at the ground and at the kite into diag."""
@@ -191,7 +200,7 @@ def tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
                 forces[a, c] -= buf[c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_drag_forces(pos, vel, m, origin, buf, forces, first, last):
     """Perpendicular drag of segments first .. last-1 (eq 5.26-5.28), half on each end."""
     wind_mid = buf[3:6]
@@ -200,7 +209,7 @@ def tether_drag_forces(pos, vel, m, origin, buf, forces, first, last):
         p_a = origin if a < 0 else pos[a]
         v_a = origin if a < 0 else vel[a]
         z_mid = 0.5 * (p_a[2] + pos[b, 2])
-        wind_vector(z_mid, m, wind_mid)
+        wind_vector(z_mid, m.wind, wind_mid)
         tether_segment_drag(p_a, pos[b], v_a, vel[b], wind_mid, air_density(z_mid, m.rho_0),
                             m.tether_diameter, m.tether_drag_coefficient, buf[0:3])
         for c in range(3):
@@ -209,15 +218,15 @@ def tether_drag_forces(pos, vel, m, origin, buf, forces, first, last):
                 forces[a, c] += 0.5 * buf[c]
 
 
-@njit(cache=True)
-def apparent_wind(p, v, m, out):
+@njit(cache=True, inline='always')
+def apparent_wind(p, v, wind, out):
     """v_a = v_w(z) - v at a particle (§5.2)."""
-    wind_vector(p[2], m, out)
+    wind_vector(p[2], wind, out)
     for c in range(3):
         out[c] -= v[c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def surface_flap_angle(s, inputs, m):
     """The α its flap adds to surface s (aero_forces.flap_angle): the ailerons ± by side
     (s = 0 right, 1 left), the elevator, and the rudder, whose trailing edge left takes from
@@ -229,7 +238,7 @@ def surface_flap_angle(s, inputs, m):
     return flap_angle(command, m.flap_fraction[s], m.flap_tau[s], m.flap_effectiveness[s])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def surface_area(s, m):
     """Surface s's area times its dynamic-pressure ratio (the tail's η_t, the fin's η_v)."""
     if s == 2:
@@ -239,7 +248,7 @@ def surface_area(s, m):
     return m.surface_area[s]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
     """Lift, drag and moment of the four surfaces, the moment couples on m1/m4 and the fuselage
     drag (docs/model.md §3). `axes` (5, 3) receives e_x, e_y, e_z and the dihedral axes' scratch;
@@ -253,7 +262,7 @@ def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
     wing_cl = 0.0
     for s in range(4):
         i = ko + 2 + s
-        apparent_wind(pos[i], vel[i], m, v_a)
+        apparent_wind(pos[i], vel[i], m.wind, v_a)
         rho = air_density(pos[i, 2], m.rho_0)
         area = surface_area(s, m)
         if s < 2:      # wing halves (s = 0 right, 1 left): dihedral axes
@@ -313,16 +322,16 @@ def particle_forces(y, inputs, m, w):
         w.forces[ko, c] += inputs[IN_FORCE + c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def kite_air_forces(pos, vel, ko, inputs, m, w):
     """The surfaces' forces and couples and the fuselage drag, added into w.forces."""
     kite_aerodynamic_forces(pos, vel, ko, inputs, m, w.axes, w.buf, w.forces, w.surfaces)
     if m.parasite_drag_area > 0.0:
-        apparent_wind(pos[ko], vel[ko], m, w.buf[0:3])
+        apparent_wind(pos[ko], vel[ko], m.wind, w.buf[0:3])
         parasite_drag(w.buf[0:3], air_density(pos[ko, 2], m.rho_0), m.parasite_drag_area,
                       w.forces[ko])
     if m.fuselage_wetted_area > 0.0:
-        apparent_wind(pos[ko], vel[ko], m, w.buf[0:3])
+        apparent_wind(pos[ko], vel[ko], m.wind, w.buf[0:3])
         w.diag[DIAG_FUSELAGE_CF] = fuselage_drag(
             w.buf[0:3], air_density(pos[ko, 2], m.rho_0), m.fuselage_wetted_area,
             m.fuselage_form_factor, m.fuselage_length, w.forces[ko])
@@ -343,7 +352,7 @@ def kite_air_force_total(y, inputs, m, w, out):
             out[c] += w.forces[i, c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def state_derivative(y, inputs, m, w, yd):
     """ẏ = f(y) (§5.7-5.8): velocities, accelerations F/m, and the winch (§5b). Allocation-free."""
     particle_forces(y, inputs, m, w)

@@ -36,7 +36,7 @@ def make_jacobian_workspace() -> JacobianWorkspace:
                              np.zeros(3), np.zeros(3))
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def spring_damper_jacobian(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, rope, jw):
     """Derivatives of the force F = g ŝ on j of the spring-damper i→j (eq 5.23), s = p_i - p_j,
     with the spring's part S = k_s(|s| - l) and the damper's D = k_d ŝ·ṡ: g = S + D for a link,
@@ -65,7 +65,7 @@ def spring_damper_jacobian(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, rope, jw):
     return g, dg_ds, dg_dd, rate, length
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def add_spring_blocks(i, j, masses, jw, jx, jv):
     """The blocks of one spring-damper i→j into ∂a/∂x and ∂a/∂v; i < 0 is the fixed ground."""
     for c in range(3):

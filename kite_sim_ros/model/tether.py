@@ -24,25 +24,25 @@ class TetherParameters(Checked):
     unit_damping: float = setting(473.0, "k_d l_s, N s", ge=0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_segment_length(tether_length, segments):
     """l_s = l_t / n (§5.5)."""
     return tether_length / segments
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_particle_mass(segment_length, diameter, density):
     """m_tp = l_s rho_t π (d_t/2)² of an inner particle; the end particles carry half (§5.5)."""
     return segment_length * density * math.pi * 0.25 * diameter * diameter
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_segment_stiffness(segment_length, unit_stiffness, unit_damping):
     """k_s = c_spring / l_s and k_d = damping / l_s: a longer segment is softer (§5.5)."""
     return unit_stiffness / segment_length, unit_damping / segment_length
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def spring_damper_force(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, out):
     """Force on particle j of the spring-damper from i to j (eq 5.23), written into `out`;
     particle i receives -out. With s = p_i - p_j: F = (k_s (|s| - l) + k_d ŝ·(v_i - v_j)) ŝ,
@@ -90,7 +90,7 @@ def rope_tension(spring, damper):
     return f * softplus(raw / f), blend * (1.0 + damper * weight * (1.0 - weight) / f), blend * weight
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_segment_force(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, out):
     """Force on particle j of the tether segment from i to j (eq 5.23 for a rope), into `out`;
     particle i receives -out. A rope only pulls: the tension of the linear law
@@ -107,7 +107,7 @@ def tether_segment_force(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, out):
     return tension
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tether_segment_drag(p_i, p_j, v_i, v_j, wind_mid, rho, diameter, drag_coefficient, out):
     """Drag of one segment at its midpoint (eq 5.26-5.28), written into `out`; half of it acts
     on each end particle. Only the apparent wind perpendicular to the segment counts:

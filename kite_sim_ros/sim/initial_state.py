@@ -143,7 +143,8 @@ def hanging_tether(m: ModelArrays, y: np.ndarray, n: int, pretension: float,
         return found
     x = straight
     for share in (0.1, 0.25, 0.5, 0.75, 1.0):
-        x = solve(m._replace(gravity=share * m.gravity, v_ref=share * m.v_ref), x)
+        x = solve(m._replace(gravity=share * m.gravity,
+                                wind=m.wind._replace(v_ref=share * m.wind.v_ref)), x)
         if x is None:
             break
     if x is None:
@@ -181,7 +182,7 @@ def initial_state(m: ModelArrays, body_positions: np.ndarray, initial: InitialSt
         if initial.course_deg is not None:
             course = math.radians(initial.course_deg)
             velocity = initial.speed * (math.cos(course) * e_up + math.sin(course) * e_az)
-            wind = wind_velocity(cg[2], m) * m.wind_direction
+            wind = wind_velocity(cg[2], m.wind) * m.wind.direction
             attitude = crosswind_attitude(velocity, wind, e_r, math.radians(initial.angle_of_attack_deg))
     offsets = body_positions @ attitude.T
     kite = cg + offsets

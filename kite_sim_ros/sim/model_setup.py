@@ -9,7 +9,7 @@ from ..io.aero_files import surface_table
 from ..model.aero_forces import (fuselage_form_factor, fuselage_wetted_area,
                                  thin_aerofoil_flap_factor)
 from ..model.atmosphere import Environment
-from ..model.dynamics import GRAVITY, ModelArrays
+from ..model.dynamics import GRAVITY, ModelArrays, WindField
 from ..model.geometry import geometric_aspect_ratio, mean_aerodynamic_chord, planform_area
 from ..model.kite import KiteDefinition
 from ..model.particle_model import ParticleModel
@@ -20,6 +20,13 @@ from ..model.winch import WinchParameters
 LINK_STIFFNESS = 5e7   # N/m (thesis §5.1.2)
 LINK_DAMPING = 100.0   # N s/m
 X_WIND = np.array([1.0, 0.0, 0.0])   # the environment's wind blows along x_W (docs/model.md §4)
+
+
+def wind_field(environment: Environment) -> WindField:
+    """The environment's wind profile as the model carries it, blowing along x_W."""
+    profile, z_ref, z0, alpha, k = environment.profile_parameters()
+    return WindField(v_ref=environment.v_ref, direction=X_WIND.copy(), profile=profile,
+                     z_ref=z_ref, z0=z0, alpha=alpha, k_profile=k)
 
 
 def build_model_arrays(kite: KiteDefinition, particles: ParticleModel, environment: Environment,
@@ -44,7 +51,6 @@ def build_model_arrays(kite: KiteDefinition, particles: ParticleModel, environme
     else:
         fuselage = (0.0, 1.0, 1.0)
     t = tether or TetherParameters()
-    profile, z_ref, z0, alpha, k = environment.profile_parameters()
     return ModelArrays(
         n_segments=tether.segments if tether is not None else 0,
         kite_masses=np.array(particles.masses, dtype=float),
@@ -67,7 +73,6 @@ def build_model_arrays(kite: KiteDefinition, particles: ParticleModel, environme
         dihedral=math.radians(wing.dihedral_deg),
         fuselage_wetted_area=fuselage[0], fuselage_form_factor=fuselage[1],
         fuselage_length=fuselage[2],
-        v_ref=environment.v_ref, wind_direction=X_WIND.copy(), profile=profile, z_ref=z_ref,
-        z0=z0, alpha=alpha, k_profile=k,
-        rho_0=environment.rho_0, gravity=GRAVITY, winch=winch.packed(),
+        wind=wind_field(environment), rho_0=environment.rho_0, gravity=GRAVITY,
+        winch=winch.packed(),
         ground=np.array(ground.packed()))

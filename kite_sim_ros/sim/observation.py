@@ -52,9 +52,9 @@ def kite_values(y, inputs, m, w, row):
     row[QW:QW + 4] = obs.quaternion_wxyz(attitude)
     row[ROLL:ROLL + 3] = obs.tait_bryan_angles(attitude)
     row[P:P + 3] = obs.body_rates(kite_p, kite_v, attitude)
-    wind_vector(kite_p[0, 2], m, row[WIND:WIND + 3])
+    wind_vector(kite_p[0, 2], m.wind, row[WIND:WIND + 3])
     apparent = np.empty(3)
-    apparent_wind(kite_p[0], kite_v[0], m, apparent)
+    apparent_wind(kite_p[0], kite_v[0], m.wind, apparent)
     row[AIRSPEED], row[AIRSPEED + 1], row[AIRSPEED + 2] = obs.air_relative_angles(apparent,
                                                                                  attitude)
     row[ELEVATION], row[ELEVATION + 1], row[DISTANCE] = obs.wind_window_position(kite_p[0])

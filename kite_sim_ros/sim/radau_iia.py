@@ -135,7 +135,7 @@ def make_memory(y0, atol, rtol, h0, thet=0.09, fac1=0.15, fac2=10.0, quot1=0.99,
     return mem
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def update_scale(mem):
     """scal = atol' + rtol'|y|, the weights of every norm (RADAU5's SCAL)."""
     r = mem.s[S_RTOL]
@@ -143,7 +143,7 @@ def update_scale(mem):
         mem.scal[i] = mem.atol[i] + r * abs(mem.y[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def rhs(problem, y, out):
     """f(y) = (v, a(x, v)) of the second-order system."""
     n2 = y.shape[0] // 2
@@ -151,7 +151,7 @@ def rhs(problem, y, out):
     acceleration(problem, y[:n2], y[n2:], out[n2:])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def factorise(mem, h):
     """LU of E1 = γ̂/h - ∂a/∂v - (h/γ̂)∂a/∂x and of E2 with α̂ + iβ̂ (RADAU5's DECOMR/DECOMC, M1 > 0)."""
     jx, jv, e1, e2 = mem.jx, mem.jv, mem.e1, mem.e2
@@ -169,7 +169,7 @@ def factorise(mem, h):
     return lu_factor(e1, mem.ip1) and lu_factor(e2, mem.ip2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def solve_real(mem, r):
     """(γ̂/h_f I - J) Δ = r in place for r = (r_x, r_v), by the reduction to the v block."""
     n2 = mem.jx.shape[0]
@@ -185,7 +185,7 @@ def solve_real(mem, r):
         r[i] = (r[i] + r[n2 + i]) / fac1
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def solve_complex(mem, re, im):
     """((α̂ + iβ̂)/h_f I - J) Δ = re + i·im in place, reduced to the v block like solve_real."""
     n2 = mem.jx.shape[0]
@@ -205,7 +205,7 @@ def solve_complex(mem, re, im):
         re[n2 + i], im[n2 + i] = cv[i].real, cv[i].imag
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def starting_values(mem, h):
     """Z from the last step's collocation polynomial at the new nodes (IV.8.5), zero at the start."""
     z, w, cont = mem.z, mem.w, mem.cont
@@ -227,7 +227,7 @@ def starting_values(mem, h):
         w[2, i] = TI31 * z1 + TI32 * z2 + TI33 * z3
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def newton(problem, mem, h):
     """Simplified Newton on the transformed stage equations (IV.8.10-8.16). Returns (code, newt,
     factor): code 0 converged, 1 diverged (halve h), 2 too slow (h times factor)."""
@@ -291,7 +291,7 @@ def newton(problem, mem, h):
             return 0, newt, 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def weighted_rms(v, scal):
     acc = 0.0
     for i in range(v.shape[0]):
@@ -299,7 +299,7 @@ def weighted_rms(v, scal):
     return max(math.sqrt(acc / v.shape[0]), 1e-10)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def error_estimate(problem, mem, h, first_or_rejected):
     """err = |(γ̂/h - J)⁻¹ (f(y₀) + Σ e_i z_i / h)| (IV.8.19-8.20, RADAU5's ESTRAD), and the second
     trial with f(y₀ + err) when the first is ≥ 1 on a first or rejected step."""
@@ -323,7 +323,7 @@ def error_estimate(problem, mem, h, first_or_rejected):
     return weighted_rms(cont, mem.scal)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def accept(mem, h):
     """y ← y + Z₃ and the collocation polynomial of the step for the next starting values."""
     z, cont, y = mem.z, mem.cont, mem.y
@@ -340,7 +340,7 @@ def accept(mem, h):
     update_scale(mem)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def fit_to_interval(h, remaining, quot1):
     """The step that divides the rest of the interval evenly and is closest below h (a last step
     may stretch h by 1/quot1, as RADAU5's)."""

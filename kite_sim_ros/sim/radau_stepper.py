@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import radau_iia as radau
+from .compiled import compiled_entry
 from .second_order import to_model_layout, to_solver_layout
 from .solvers import SolverSettings, StepStatistics, Stepper
 
@@ -24,6 +25,16 @@ class RadauStepper(Stepper):
     def __init__(self, problem, t0, y0, settings):
         self.rtol, self.atol = solver_tolerances(3 * problem.w.masses.shape[0], settings)
         super().__init__(problem, t0, y0, settings)
+
+    @property
+    def problem(self):
+        return self._problem
+
+    @problem.setter
+    def problem(self, problem) -> None:
+        # another problem (Simulator._new_model): the compiled entry (sim/compiled.py) is
+        # looked up again at the next step
+        self._problem, self._advance = problem, radau.advance
 
     def _start(self, t0, y0, inith):
         s = self.settings
@@ -43,7 +54,10 @@ class RadauStepper(Stepper):
 
     def _attempt(self, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
         """One compiled call to reach t_end: (ok, why not)."""
-        return self.attempted(radau.advance(self.problem, self.memory, t_end), t_end, stats)
+        status = self._advance(self.problem, self.memory, t_end)
+        if self._advance is radau.advance:
+            self._advance = compiled_entry(radau.advance, self.problem, self.memory, t_end)
+        return self.attempted(status, t_end, stats)
 
     def attempted(self, status: int, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
         """The outcome of a call that returned `status` (a STATUS_* code), counted into stats;

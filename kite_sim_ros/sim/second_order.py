@@ -51,7 +51,7 @@ def to_model_layout(x: np.ndarray) -> np.ndarray:
     return np.concatenate([x[:n3], x[n3 + 1:2 * n3 + 1], x[n3:n3 + 1], x[-1:]])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def fill_model_state(x, v, y):
     n3 = x.shape[0] - 1
     y[:n3] = x[:n3]
@@ -60,7 +60,7 @@ def fill_model_state(x, v, y):
     y[2 * n3 + 1] = v[n3]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def kite_acceleration(problem, x, v, out):
     """(v̇ of every particle, v̇_ro) from state_derivative (docs/model.md §7)."""
     y, yd = problem.y, problem.yd
@@ -71,7 +71,7 @@ def kite_acceleration(problem, x, v, out):
     out[n3] = yd[2 * n3 + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def kite_acceleration_jacobian(problem, x, v, jx, jv):
     fill_model_state(x, v, problem.y)
     acceleration_jacobian_blocks(problem.y, problem.inputs, problem.m, problem.w, problem.jw,

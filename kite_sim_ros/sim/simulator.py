@@ -24,8 +24,9 @@ from ..model.kite import KiteDefinition
 from ..model.mass import INERTIA_NAMES
 from ..model.tether import TetherParameters
 from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
+from .compiled import compiled_entry
 from .initial_state import InitialState, initial_state, loaded_structure
-from .model_setup import LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays
+from .model_setup import LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays, wind_field
 from .observation import (AERO, AIRSPEED, CG, DISTANCE, DRAG, ELEVATION, FORCE_GROUND,
                           FORCE_KITE, LENGTH, LIFT, MASS, ON_GROUND, POWER, QW, REEL_OUT, RHO,
                           ROLL, VALUES, WIND, P, X, Observation, SurfaceState, kite_values)
@@ -66,6 +67,7 @@ class Simulator:
         self._report = make_workspace(self.n_segments)
         self._values = np.zeros(len(VALUES))          # the observation's compiled values
         self._inputs = np.zeros(N_INPUTS)
+        self._kite_values = kite_values     # its compiled entry after the first step (_observe)
         # the model as every solver takes it: constants, this step's inputs, workspaces
         self.problem = kite_problem(self.model, self._inputs, self.n_particles)
         self.wing_area = planform_area(self.kite.wing)
@@ -145,10 +147,8 @@ class Simulator:
     def set_environment(self, environment: Environment) -> None:
         """Another wind (or air) from now on: the state goes on from where it is, the solver
         starts afresh from it (its Jacobian was the old wind's)."""
-        profile, z_ref, z0, alpha, k = environment.profile_parameters()
         self.environment = environment
-        self._new_model(v_ref=environment.v_ref, wind_direction=X_WIND.copy(), profile=profile,
-                        z_ref=z_ref, z0=z0, alpha=alpha, k_profile=k, rho_0=environment.rho_0)
+        self._new_model(wind=wind_field(environment), rho_0=environment.rho_0)
 
     def set_wind(self, wind: np.ndarray, height: float) -> None:
         """The profile scaled and turned so that the wind at `height` is `wind` (world, m/s, any
@@ -157,18 +157,19 @@ class Simulator:
         wind = np.asarray(wind, float)
         factor = wind_factor(max(height, Z_FLOOR), *self.model_profile())
         speed = float(np.linalg.norm(wind))
-        self._new_model(v_ref=speed / factor,
-                        wind_direction=wind / speed if speed > 0.0 else X_WIND.copy())
+        self._new_model(wind=self.model.wind._replace(
+            v_ref=speed / factor, direction=wind / speed if speed > 0.0 else X_WIND.copy()))
 
     def model_profile(self) -> tuple:
         """(profile id, z_ref, z0, alpha, K) of the model's wind profile."""
-        m = self.model
-        return m.profile, m.z_ref, m.z0, m.alpha, m.k_profile
+        w = self.model.wind
+        return w.profile, w.z_ref, w.z0, w.alpha, w.k_profile
 
     def _new_model(self, **changes) -> None:
         """The model with `changes` from now on: the state goes on from where it is, the solver
         starts afresh from it (its Jacobian was the old model's)."""
         self.model = self.model._replace(**changes)
+        self._kite_values = kite_values
         self.problem = self.problem._replace(m=self.model)
         self.stepper.problem = self.problem
         self.stepper.reset(self.time, self.stepper.y.copy())
@@ -179,7 +180,7 @@ class Simulator:
         if self.tether is not None or initial.trim_airspeed is None:
             return initial, None
         height = float(initial.free_flight_position()[2])
-        wind = float(wind_velocity(height, self.model))
+        wind = float(wind_velocity(height, self.model.wind))
         trimmed, elevator = glide_trim(self.model, self.particles, airspeed=initial.trim_airspeed,
                                        height=height, wind=wind)
         if initial.position is not None:
@@ -292,7 +293,10 @@ class Simulator:
                  touchdown: bool) -> Observation:
         n_p, ko = self.n_particles, self.n_particles - N_KITE
         w = self._report
-        attitude = kite_values(y, self._inputs, self.model, w, self._values)
+        args = (y, self._inputs, self.model, w, self._values)
+        attitude = self._kite_values(*args)
+        if self._kite_values is kite_values:
+            self._kite_values = compiled_entry(kite_values, *args)
         # the Observation's arrays are views of one copy of the state and one of the values
         state, row = y[:6 * n_p].copy(), self._values.copy()
         pos, vel = state[:3 * n_p].reshape(n_p, 3), state[3 * n_p:].reshape(n_p, 3)

@@ -1,0 +1,18 @@
+"""Compiled functions called from Python once per step without numba's dispatch.
+
+A call through a numba dispatcher first types its arguments to pick the compiled version: for
+the solver's and the observation's arguments, tuples of ~50 arrays, that costs 9 µs of a
+0.08 ms step (scripts/benchmark.py solvers). The compiled version's own entry still converts the
+arguments, but skips the typing; it is looked up once for arguments whose types never change
+(a Simulator's model, workspace and solver memory keep theirs for its life).
+"""
+from __future__ import annotations
+
+from numba import typeof
+
+
+def compiled_entry(dispatcher, *args):
+    """The entry of `dispatcher`'s version compiled for the types of `args`, or the dispatcher
+    itself when there is none yet (call it once through the dispatcher first)."""
+    compiled = dispatcher.overloads.get(tuple(typeof(a) for a in args))
+    return compiled.entry_point if compiled is not None else dispatcher
