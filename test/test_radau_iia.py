@@ -223,7 +223,7 @@ def test_the_analytic_derivatives_of_the_air_forces_equal_finite_differences(fly
     pid, _, z0, alpha, _ = Environment(profile=profile).profile_parameters()
     m = sim.model._replace(wind=sim.model.wind._replace(profile=pid, z0=z0, alpha=alpha),
                            tail_downwash=1.2,
-                           flap_tau=np.array([0.0, 0.0, 0.6, 0.0]), parasite_drag_area=0.08,
+                           flap_tau=(0.0, 0.0, 0.6, 0.0), parasite_drag_area=0.08,
                            fuselage_wetted_area=1.1, fuselage_form_factor=1.2,
                            fuselage_length=1.6)
     n_p = sim.n_particles
@@ -244,7 +244,7 @@ def test_the_analytic_derivatives_of_the_air_forces_equal_finite_differences(fly
         ws = make_workspace(m.n_segments)
         pos, vel = z[:n3].reshape(n_p, 3), z[n3:2 * n3].reshape(n_p, 3)
         kite_air_forces(pos, vel, ko, inputs, m, ws)
-        tether_drag_forces(pos, vel, m, ws.origin, ws.buf, ws.forces, 0, m.n_segments)
+        tether_drag_forces(pos, vel, m, ws.buf, ws.forces, 0, m.n_segments)
         return np.concatenate([(ws.forces / w.masses[:, None]).ravel(), [0.0]])
 
     (sx, sv), (spread_x, spread_v) = scattered(jacobian, y, slice(0, n3))

@@ -39,10 +39,11 @@ N_DIAG = 5
 
 class WindField(NamedTuple):
     """The wind profile of the model (§5.4): v_w(z) = v_ref wind_factor(z) along `direction`.
-    Kept apart from ModelArrays so that the functions evaluated per particle receive a few
-    numbers instead of the whole model (numba hands a tuple over field by field)."""
+    Numbers only, kept apart from ModelArrays: the functions evaluated per particle receive a
+    few numbers instead of the whole model (numba hands a tuple over field by field), and no
+    array whose reference count each use would update."""
     v_ref: float
-    direction: np.ndarray          # (3,) the profile's wind direction in the world frame: x_W
+    direction: tuple               # (3 floats) the wind's direction in the world frame: x_W
     profile: int
     z_ref: float
     z0: float
@@ -64,12 +65,13 @@ class ModelArrays(NamedTuple):
     tether_unit_stiffness: float
     tether_unit_damping: float
     tables: np.ndarray             # (3, N, 3): wing, HT, VT [cl, cd, cm]
-    surface_area: np.ndarray       # (4,): right half, left half, HT, VT (single fin)
-    surface_chord: np.ndarray      # (4,) mean aerodynamic chords
-    surface_incidence: np.ndarray  # (4,) rad
-    flap_fraction: np.ndarray      # (4,)
-    flap_tau: np.ndarray           # (4,) thin-aerofoil flap factor τ; 0: the flat plate
-    flap_effectiveness: np.ndarray  # (4,) a factor on each flap angle
+    # per surface, 4 floats each (tuples, not arrays: see vec3): right half, left half, HT, VT
+    surface_area: tuple            # m² (the VT a single fin)
+    surface_chord: tuple           # mean aerodynamic chords, m
+    surface_incidence: tuple       # rad
+    flap_fraction: tuple
+    flap_tau: tuple                # thin-aerofoil flap factor τ; 0: the flat plate
+    flap_effectiveness: tuple      # a factor on each flap angle
     tail_downwash: float           # κ of ε = κ 2 C_L,w / (π AR_w); 0: none
     wing_aspect_ratio: float
     tail_q_ratio: float            # η_t = q_HT / q
@@ -111,12 +113,28 @@ def wind_velocity_slope(z, wind):
 
 
 @njit(cache=True, inline='always')
-def wind_vector(z, wind, out):
-    """The wind at height z: v_w(z) along the wind's direction (x_W; any 3-D direction in the
-    replay of a flight log, Simulator.set_wind)."""
+def wind_at(z, wind):
+    """The wind at height z as a 3-tuple: v_w(z) along the wind's direction (x_W; any 3-D
+    direction in the replay of a flight log, Simulator.set_wind)."""
     speed = wind_velocity(z, wind)
-    for c in range(3):
-        out[c] = speed * wind.direction[c]
+    return (speed * wind.direction[0], speed * wind.direction[1], speed * wind.direction[2])
+
+
+@njit(cache=True, inline='always')
+def wind_vector(z, wind, out):
+    """wind_at(z, wind) into out."""
+    out[0], out[1], out[2] = wind_at(z, wind)
+
+
+@njit(cache=True, inline='always')
+def vec3(a, i):
+    """Row i of an (N, 3) array as a 3-tuple. The force loops read particles this way: a value
+    costs nothing, where each view a[i] costs two atomic reference-count updates, which took
+    more than half of the solver's compiled time (perf, scripts/benchmark.py solvers)."""
+    return (a[i, 0], a[i, 1], a[i, 2])
+
+
+ORIGIN = (0.0, 0.0, 0.0)   # the fixed ground particle tp0
 
 
 @njit(cache=True, inline='always')
@@ -131,8 +149,9 @@ def particle_masses(tether_length, m, masses):
                                     m.tether_density)
     for i in range(ko):
         masses[i] = m_tp
+    kite_masses = m.kite_masses
     for i in range(N_KITE):
-        masses[ko + i] = m.kite_masses[i]
+        masses[ko + i] = kite_masses[i]
     masses[ko] += 0.5 * m_tp
 
 
@@ -160,26 +179,27 @@ def ground_forces(pos, vel, masses, ko, m, forces, diag):
 @njit(cache=True, inline='always')
 def kite_link_forces(pos, vel, ko, m, buf, forces):
     """The 13 spring-dampers of the kite, equally stiff in tension and compression (§5.1.2)."""
-    for k in range(m.links.shape[0]):
-        i, j = ko + m.links[k, 0], ko + m.links[k, 1]
-        spring_damper_force(pos[i], pos[j], vel[i], vel[j], m.rest_lengths[k],
-                            m.link_stiffness, m.link_damping, buf)
+    links, rest_lengths = m.links, m.rest_lengths     # out of the loop: see vec3
+    for k in range(links.shape[0]):
+        i, j = ko + links[k, 0], ko + links[k, 1]
+        spring_damper_force(vec3(pos, i), vec3(pos, j), vec3(vel, i), vec3(vel, j),
+                            rest_lengths[k], m.link_stiffness, m.link_damping, buf)
         for c in range(3):
             forces[j, c] += buf[c]
             forces[i, c] -= buf[c]
 
 
 @njit(cache=True, inline='always')
-def tether_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
+def tether_forces(pos, vel, tether_length, m, buf, forces, diag):
     """The reeling tether (§5.5): n segments from the fixed ground particle to m0, springs and
     dampers scaled with the segment length, perpendicular drag split to the segment ends.
     Writes the tension at the ground and at the kite into diag."""
-    tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag)
-    tether_drag_forces(pos, vel, m, origin, buf, forces, 0, m.n_segments)
+    tether_spring_forces(pos, vel, tether_length, m, buf, forces, diag)
+    tether_drag_forces(pos, vel, m, buf, forces, 0, m.n_segments)
 
 
 @njit(cache=True, inline='always')
-def tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
+def tether_spring_forces(pos, vel, tether_length, m, buf, forces, diag):
     """The segments' spring-dampers (eq 5.23), which only pull, with length-scaled k_s, k_d
     (§5.5); the tension at the ground and at the kite into diag."""
     n = m.n_segments
@@ -187,9 +207,9 @@ def tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
     k_s, k_d = tether_segment_stiffness(l_s, m.tether_unit_stiffness, m.tether_unit_damping)
     for j in range(n):
         a, b = j - 1, j        # particle indices of the segment's ends; a = -1 is the ground
-        p_a = origin if a < 0 else pos[a]
-        v_a = origin if a < 0 else vel[a]
-        tension = tether_segment_force(p_a, pos[b], v_a, vel[b], l_s, k_s, k_d, buf[0:3])
+        p_a = ORIGIN if a < 0 else vec3(pos, a)
+        v_a = ORIGIN if a < 0 else vec3(vel, a)
+        tension = tether_segment_force(p_a, vec3(pos, b), v_a, vec3(vel, b), l_s, k_s, k_d, buf)
         if j == 0:
             diag[DIAG_GROUND_FORCE] = tension
         if j == n - 1:
@@ -201,17 +221,16 @@ def tether_spring_forces(pos, vel, tether_length, m, origin, buf, forces, diag):
 
 
 @njit(cache=True, inline='always')
-def tether_drag_forces(pos, vel, m, origin, buf, forces, first, last):
+def tether_drag_forces(pos, vel, m, buf, forces, first, last):
     """Perpendicular drag of segments first .. last-1 (eq 5.26-5.28), half on each end."""
-    wind_mid = buf[3:6]
     for j in range(first, last):
         a, b = j - 1, j
-        p_a = origin if a < 0 else pos[a]
-        v_a = origin if a < 0 else vel[a]
+        p_a = ORIGIN if a < 0 else vec3(pos, a)
+        v_a = ORIGIN if a < 0 else vec3(vel, a)
         z_mid = 0.5 * (p_a[2] + pos[b, 2])
-        wind_vector(z_mid, m.wind, wind_mid)
-        tether_segment_drag(p_a, pos[b], v_a, vel[b], wind_mid, air_density(z_mid, m.rho_0),
-                            m.tether_diameter, m.tether_drag_coefficient, buf[0:3])
+        tether_segment_drag(p_a, vec3(pos, b), v_a, vec3(vel, b), wind_at(z_mid, m.wind),
+                            air_density(z_mid, m.rho_0), m.tether_diameter,
+                            m.tether_drag_coefficient, buf)
         for c in range(3):
             forces[b, c] += 0.5 * buf[c]
             if a >= 0:
@@ -219,11 +238,16 @@ def tether_drag_forces(pos, vel, m, origin, buf, forces, first, last):
 
 
 @njit(cache=True, inline='always')
+def apparent_wind_of(p, v, wind):
+    """v_a = v_w(z) - v at a particle (§5.2), as a 3-tuple."""
+    w = wind_at(p[2], wind)
+    return (w[0] - v[0], w[1] - v[1], w[2] - v[2])
+
+
+@njit(cache=True, inline='always')
 def apparent_wind(p, v, wind, out):
-    """v_a = v_w(z) - v at a particle (§5.2)."""
-    wind_vector(p[2], wind, out)
-    for c in range(3):
-        out[c] -= v[c]
+    """apparent_wind_of(p, v, wind) into out."""
+    out[0], out[1], out[2] = apparent_wind_of(p, v, wind)
 
 
 @njit(cache=True, inline='always')
@@ -254,15 +278,15 @@ def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
     drag (docs/model.md §3). `axes` (5, 3) receives e_x, e_y, e_z and the dihedral axes' scratch;
     `surf` (4, N_SURFACE_DIAG) receives each surface's α_eff, C_L, C_D, C_M, |v_a,proj|."""
     e_x, e_y, e_z, e_ys, e_zs = axes[0], axes[1], axes[2], axes[3], axes[4]
-    body_axes(pos[ko + 1], pos[ko + 2], pos[ko + 3], pos[ko + 4], e_x, e_y, e_z)
-    v_a = buf[0:3]
-    lift_axis = buf[3:6]
+    body_axes(vec3(pos, ko + 1), vec3(pos, ko + 2), vec3(pos, ko + 3), vec3(pos, ko + 4),
+              e_x, e_y, e_z)
+    f_nose, f_tail = forces[ko + 1], forces[ko + 4]
     d14 = math.sqrt((pos[ko + 4, 0] - pos[ko + 1, 0]) ** 2 + (pos[ko + 4, 1] - pos[ko + 1, 1]) ** 2
                     + (pos[ko + 4, 2] - pos[ko + 1, 2]) ** 2)
     wing_cl = 0.0
     for s in range(4):
         i = ko + 2 + s
-        apparent_wind(pos[i], vel[i], m.wind, v_a)
+        v_a = apparent_wind_of(vec3(pos, i), vec3(vel, i), m.wind)
         rho = air_density(pos[i, 2], m.rho_0)
         area = surface_area(s, m)
         if s < 2:      # wing halves (s = 0 right, 1 left): dihedral axes
@@ -270,21 +294,18 @@ def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
             alpha, speed = flow_angle(v_a, e_x, e_zs)
             alpha += surface_flap_angle(s, inputs, m)
             table = m.tables[0]
-            for c in range(3):
-                lift_axis[c] = e_ys[c]
+            lift_axis = (e_ys[0], e_ys[1], e_ys[2])
         elif s == 2:   # horizontal tail: body axes, in the wing's downwash
             alpha, speed = flow_angle(v_a, e_x, e_z)
             alpha += surface_flap_angle(s, inputs, m)
             alpha -= tail_downwash_angle(wing_cl, m.tail_downwash, m.wing_aspect_ratio)
             table = m.tables[1]
-            for c in range(3):
-                lift_axis[c] = e_y[c]
+            lift_axis = (e_y[0], e_y[1], e_y[2])
         else:          # vertical tail: sideslip in the xy plane
             alpha, speed = flow_angle(v_a, e_x, e_y)
             alpha += surface_flap_angle(s, inputs, m)
             table = m.tables[2]
-            for c in range(3):
-                lift_axis[c] = -e_z[c]
+            lift_axis = (-e_z[0], -e_z[1], -e_z[2])
         alpha += m.surface_incidence[s]
         cl, cd, cm = surface_force(v_a, lift_axis, alpha, speed, rho, area, table, forces[i])
         if s < 2:
@@ -292,11 +313,11 @@ def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
         moment = 0.5 * rho * speed * speed * area * cm * m.surface_chord[s]
         if s < 2:
             moment *= math.cos(m.dihedral)
-            moment_couple(moment, e_z, d14, forces[ko + 1], forces[ko + 4])
+            moment_couple(moment, e_z, d14, f_nose, f_tail)
         elif s == 2:
-            moment_couple(moment, e_z, d14, forces[ko + 1], forces[ko + 4])
+            moment_couple(moment, e_z, d14, f_nose, f_tail)
         else:
-            moment_couple(moment, e_y, d14, forces[ko + 1], forces[ko + 4])
+            moment_couple(moment, e_y, d14, f_nose, f_tail)
         surf[s, SURF_ALPHA], surf[s, SURF_CL], surf[s, SURF_CD] = alpha, cl, cd
         surf[s, SURF_CM], surf[s, SURF_SPEED] = cm, speed
 
@@ -316,25 +337,26 @@ def particle_forces(y, inputs, m, w):
     w.diag[:] = 0.0
     ground_forces(pos, vel, w.masses, ko, m, w.forces, w.diag)
     if m.n_segments > 0:
-        tether_forces(pos, vel, tether_length, m, w.origin, w.buf, w.forces, w.diag)
+        tether_forces(pos, vel, tether_length, m, w.buf, w.forces, w.diag)
     kite_air_forces(pos, vel, ko, inputs, m, w)
+    forces = w.forces
     for c in range(3):
-        w.forces[ko, c] += inputs[IN_FORCE + c]
+        forces[ko, c] += inputs[IN_FORCE + c]
 
 
 @njit(cache=True, inline='always')
 def kite_air_forces(pos, vel, ko, inputs, m, w):
     """The surfaces' forces and couples and the fuselage drag, added into w.forces."""
     kite_aerodynamic_forces(pos, vel, ko, inputs, m, w.axes, w.buf, w.forces, w.surfaces)
-    if m.parasite_drag_area > 0.0:
-        apparent_wind(pos[ko], vel[ko], m.wind, w.buf[0:3])
-        parasite_drag(w.buf[0:3], air_density(pos[ko, 2], m.rho_0), m.parasite_drag_area,
-                      w.forces[ko])
-    if m.fuselage_wetted_area > 0.0:
-        apparent_wind(pos[ko], vel[ko], m.wind, w.buf[0:3])
-        w.diag[DIAG_FUSELAGE_CF] = fuselage_drag(
-            w.buf[0:3], air_density(pos[ko, 2], m.rho_0), m.fuselage_wetted_area,
-            m.fuselage_form_factor, m.fuselage_length, w.forces[ko])
+    if m.parasite_drag_area > 0.0 or m.fuselage_wetted_area > 0.0:
+        v_a = apparent_wind_of(vec3(pos, ko), vec3(vel, ko), m.wind)
+        rho = air_density(pos[ko, 2], m.rho_0)
+        if m.parasite_drag_area > 0.0:
+            parasite_drag(v_a, rho, m.parasite_drag_area, w.forces[ko])
+        if m.fuselage_wetted_area > 0.0:
+            w.diag[DIAG_FUSELAGE_CF] = fuselage_drag(v_a, rho, m.fuselage_wetted_area,
+                                                     m.fuselage_form_factor, m.fuselage_length,
+                                                     w.forces[ko])
 
 
 @njit(cache=True)
@@ -347,20 +369,22 @@ def kite_air_force_total(y, inputs, m, w, out):
     w.forces[:, :] = 0.0
     kite_air_forces(pos, vel, ko, inputs, m, w)
     out[:] = 0.0
+    forces = w.forces
     for i in range(ko, n_p):
         for c in range(3):
-            out[c] += w.forces[i, c]
+            out[c] += forces[i, c]
 
 
 @njit(cache=True, inline='always')
 def state_derivative(y, inputs, m, w, yd):
     """ẏ = f(y) (§5.7-5.8): velocities, accelerations F/m, and the winch (§5b). Allocation-free."""
     particle_forces(y, inputs, m, w)
-    n_p = w.masses.shape[0]
+    forces, masses = w.forces, w.masses
+    n_p = masses.shape[0]
     for i in range(n_p):
         for c in range(3):
             yd[3 * i + c] = y[3 * n_p + 3 * i + c]
-            yd[3 * n_p + 3 * i + c] = w.forces[i, c] / w.masses[i]
+            yd[3 * n_p + 3 * i + c] = forces[i, c] / masses[i]
     v_ro = y[6 * n_p + 1]
     if m.n_segments > 0:
         yd[6 * n_p] = v_ro

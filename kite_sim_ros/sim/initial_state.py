@@ -182,7 +182,7 @@ def initial_state(m: ModelArrays, body_positions: np.ndarray, initial: InitialSt
         if initial.course_deg is not None:
             course = math.radians(initial.course_deg)
             velocity = initial.speed * (math.cos(course) * e_up + math.sin(course) * e_az)
-            wind = wind_velocity(cg[2], m.wind) * m.wind.direction
+            wind = wind_velocity(cg[2], m.wind) * np.array(m.wind.direction)
             attitude = crosswind_attitude(velocity, wind, e_r, math.radians(initial.angle_of_attack_deg))
     offsets = body_positions @ attitude.T
     kite = cg + offsets

@@ -22,10 +22,15 @@ LINK_DAMPING = 100.0   # N s/m
 X_WIND = np.array([1.0, 0.0, 0.0])   # the environment's wind blows along x_W (docs/model.md §4)
 
 
+def floats(values) -> tuple:
+    """Values as a tuple of Python floats: the form ModelArrays' per-surface numbers take."""
+    return tuple(float(v) for v in values)
+
+
 def wind_field(environment: Environment) -> WindField:
     """The environment's wind profile as the model carries it, blowing along x_W."""
     profile, z_ref, z0, alpha, k = environment.profile_parameters()
-    return WindField(v_ref=environment.v_ref, direction=X_WIND.copy(), profile=profile,
+    return WindField(v_ref=environment.v_ref, direction=floats(X_WIND), profile=profile,
                      z_ref=z_ref, z0=z0, alpha=alpha, k_profile=k)
 
 
@@ -61,10 +66,10 @@ def build_model_arrays(kite: KiteDefinition, particles: ParticleModel, environme
         tether_drag_coefficient=t.drag_coefficient, tether_unit_stiffness=t.unit_stiffness,
         tether_unit_damping=t.unit_damping,
         tables=np.ascontiguousarray(tables),
-        surface_area=np.array([half_wing, half_wing, planform_area(ht), planform_area(vt)]),
-        surface_chord=np.array(mac), surface_incidence=np.array(incidence),
-        flap_fraction=np.array(flaps), flap_tau=np.array(tau),
-        flap_effectiveness=np.array([s.control.effectiveness for s in (wing, wing, ht, vt)]),
+        surface_area=floats([half_wing, half_wing, planform_area(ht), planform_area(vt)]),
+        surface_chord=floats(mac), surface_incidence=floats(incidence),
+        flap_fraction=floats(flaps), flap_tau=floats(tau),
+        flap_effectiveness=floats([s.control.effectiveness for s in (wing, wing, ht, vt)]),
         tail_downwash=corrections.tail_downwash,
         wing_aspect_ratio=geometric_aspect_ratio(wing, is_fin=False),
         tail_q_ratio=corrections.tail_dynamic_pressure_ratio,

@@ -26,7 +26,8 @@ from ..model.tether import TetherParameters
 from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
 from .compiled import compiled_entry
 from .initial_state import InitialState, initial_state, loaded_structure
-from .model_setup import LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays, wind_field
+from .model_setup import (LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays, floats,
+                          wind_field)
 from .observation import (AERO, AIRSPEED, CG, DISTANCE, DRAG, ELEVATION, FORCE_GROUND,
                           FORCE_KITE, LENGTH, LIFT, MASS, ON_GROUND, POWER, QW, REEL_OUT, RHO,
                           ROLL, VALUES, WIND, P, X, Observation, SurfaceState, kite_values)
@@ -157,8 +158,9 @@ class Simulator:
         wind = np.asarray(wind, float)
         factor = wind_factor(max(height, Z_FLOOR), *self.model_profile())
         speed = float(np.linalg.norm(wind))
-        self._new_model(wind=self.model.wind._replace(
-            v_ref=speed / factor, direction=wind / speed if speed > 0.0 else X_WIND.copy()))
+        direction = wind / speed if speed > 0.0 else X_WIND
+        self._new_model(wind=self.model.wind._replace(v_ref=speed / factor,
+                                                      direction=floats(direction)))
 
     def model_profile(self) -> tuple:
         """(profile id, z_ref, z0, alpha, K) of the model's wind profile."""
