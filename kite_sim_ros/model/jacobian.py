@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from .air_jacobian import AirJacobianWorkspace, air_force_jacobian, make_air_jacobian_workspace
-from .dynamics import DIAG_GROUND_FORCE, IN_BRAKE, IN_V_SET, N_KITE, particle_forces
+from .dynamics import DIAG_GROUND_FORCE, IN_BRAKE, IN_V_SET, N_KITE, ORIGIN, particle_forces, vec3
 from .ground import ground_force, ground_force_jacobian
 from .tether import (rope_tension, tether_particle_mass, tether_segment_length,
                      tether_segment_stiffness)
@@ -68,9 +68,10 @@ def spring_damper_jacobian(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, rope, jw):
 @njit(cache=True, inline='always')
 def add_spring_blocks(i, j, masses, jw, jx, jv):
     """The blocks of one spring-damper i→j into ∂a/∂x and ∂a/∂v; i < 0 is the fixed ground."""
+    kxs, kvs = jw.kx, jw.kv          # out of the loop (dynamics.vec3)
     for c in range(3):
         for d in range(3):
-            kx, kv = jw.kx[c, d], jw.kv[c, d]
+            kx, kv = kxs[c, d], kvs[c, d]
             jx[3 * j + c, 3 * j + d] -= kx / masses[j]
             jv[3 * j + c, 3 * j + d] -= kv / masses[j]
             if i >= 0:
@@ -89,11 +90,12 @@ def spring_jacobian(pos, vel, tether_length, v_ro, inputs, m, w, jw, jx, jv):
     n_p = w.masses.shape[0]
     ko = n_p - N_KITE
     n3 = 3 * n_p
-    masses = w.masses
-    for k in range(m.links.shape[0]):
-        i, j = ko + m.links[k, 0], ko + m.links[k, 1]
-        spring_damper_jacobian(pos[i], pos[j], vel[i], vel[j], m.rest_lengths[k], m.link_stiffness,
-                               m.link_damping, False, jw)
+    masses, unit, forces = w.masses, jw.unit, w.forces     # out of the loops (dynamics.vec3)
+    links, rest_lengths = m.links, m.rest_lengths
+    for k in range(links.shape[0]):
+        i, j = ko + links[k, 0], ko + links[k, 1]
+        spring_damper_jacobian(vec3(pos, i), vec3(pos, j), vec3(vel, i), vec3(vel, j),
+                               rest_lengths[k], m.link_stiffness, m.link_damping, False, jw)
         add_spring_blocks(i, j, masses, jw, jx, jv)
     n = m.n_segments
     if n == 0:
@@ -104,36 +106,38 @@ def spring_jacobian(pos, vel, tether_length, v_ro, inputs, m, w, jw, jx, jv):
                                                   inputs[IN_BRAKE] > 0.5, m.winch)
     for j in range(n):
         a, b = j - 1, j
-        p_a = w.origin if a < 0 else pos[a]
-        v_a = w.origin if a < 0 else vel[a]
-        g, dg_ds, dg_dd, rate, length = spring_damper_jacobian(p_a, pos[b], v_a, vel[b], l_s, k_s,
-                                                               k_d, True, jw)
+        p_a = ORIGIN if a < 0 else vec3(pos, a)
+        v_a = ORIGIN if a < 0 else vec3(vel, a)
+        g, dg_ds, dg_dd, rate, length = spring_damper_jacobian(p_a, vec3(pos, b), v_a,
+                                                               vec3(vel, b), l_s, k_s, k_d, True,
+                                                               jw)
         add_spring_blocks(a, b, masses, jw, jx, jv)
         # F_b = g ŝ, F_a = -F_b; ∂g/∂l_t through S = k_s(|s| - l_s) and D = k_d ŝ·ṡ, with
         # l_s = l_t/n, k_s = c/l_s, k_d = d/l_s
         dg_dl = (dg_ds * (-k_s / tether_length * (length - l_s) - k_s / n)
                  - dg_dd * k_d / tether_length * rate)
         for c in range(3):
-            jx[3 * b + c, n3] += jw.unit[c] * dg_dl / masses[b]
+            jx[3 * b + c, n3] += unit[c] * dg_dl / masses[b]
             if a >= 0:
-                jx[3 * a + c, n3] -= jw.unit[c] * dg_dl / masses[a]
+                jx[3 * a + c, n3] -= unit[c] * dg_dl / masses[a]
         if j == 0:   # the winch feels the ground tension g of this segment, s = 0 - p_b
+            grad = jw.grad
             for d in range(3):
-                jx[n3, 3 * b + d] -= da_df * jw.grad[d]
-                jv[n3, 3 * b + d] -= da_df * dg_dd * k_d * jw.unit[d]
+                jx[n3, 3 * b + d] -= da_df * grad[d]
+                jv[n3, 3 * b + d] -= da_df * dg_dd * k_d * unit[d]
             jx[n3, n3] += da_df * dg_dl
     jv[n3, n3] += da_dv
     # the tether particles' masses grow with l_t: ∂(F/m)/∂l_t gains (∂F/∂l_t - a ∂m/∂l_t)/m, with
     # ∂F/∂l_t from the forces that scale with the mass: gravity and the ground's (∝ m)
     dm_tp = tether_particle_mass(l_s, m.tether_diameter, m.tether_density) / tether_length
     gp = m.ground
+    ground = jw.grad
     for i in range(ko + 1):
         dm = dm_tp if i < ko else 0.5 * dm_tp
-        ground = jw.grad
         ground[:] = 0.0
-        ground_force(pos[i], vel[i], masses[i], gp[0], gp[1], gp[2], gp[3], ground)
+        ground_force(vec3(pos, i), vec3(vel, i), masses[i], gp[0], gp[1], gp[2], gp[3], ground)
         for c in range(3):
-            accel = w.forces[i, c] / masses[i]
+            accel = forces[i, c] / masses[i]
             gravity = -m.gravity * dm if c == 2 else 0.0
             proportional = gravity + ground[c] / masses[i] * dm
             jx[3 * i + c, n3] += (proportional - accel * dm) / masses[i]
