@@ -11,7 +11,9 @@ recording (what writing every topic to an MCAP bag adds to a step); loop (what a
 kite_run's flight of case 1 recording odom, the winch and the power, and of the pumping cycles
 with the autopilot, beside the solver calls alone); batch (sim/batch.py: kite-steps per second
 of N kites of case 1 stepped together, N = 1, 8, 64, beside one Simulator.step at a time; with
---kites N --json one line {"kites", "kite_steps_per_s", "single_kite_steps_per_s"}).
+--kites N --json one line {"kites", "kite_steps_per_s", "single_kite_steps_per_s"}); node
+(kite_sim at 50 Hz in realtime recording every topic, --node-seconds long: its compute per step
+and its overruns, read off its own /diagnostics).
 """
 from __future__ import annotations
 
@@ -298,8 +300,77 @@ def bench_batch(repeat: int, kites: int | None = None, as_json: bool = False) ->
           "SymbolicAWEModels.jl 2.9)")
 
 
+def bench_node(repeat: int, seconds: float = 60.0) -> None:
+    """kite_sim in a process of its own (realtime, 50 Hz, recording every topic into a bag), its
+    compute per step read off its /diagnostics once a second: each window's mean, 99th
+    percentile and maximum (the node keeps a second of steps), and the overruns counted."""
+    import shutil
+    import signal
+    import subprocess
+    import sys
+
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
+
+    domain = 100 + os.getpid() % 100
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    exe = shutil.which("kite_sim", path=os.path.dirname(sys.executable))
+    windows = []
+
+    def on_diagnostics(message):
+        for status in message.status:
+            if status.name.endswith(": step"):
+                windows.append({kv.key: kv.value for kv in status.values})
+
+    with tempfile.TemporaryDirectory() as tmp:
+        command = [exe] if exe else [sys.executable, "-m", "kite_sim_ros.ros.sim_node"]
+        node = subprocess.Popen(command + ["--ros-args", "-p", f"record:={tmp}/bag"], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=domain)
+        listener = rclpy.create_node("benchmark_listener", context=context)
+        listener.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(listener)
+        try:
+            deadline = time.monotonic() + 120.0          # start-up: a first compile, discovery
+            while not windows and time.monotonic() < deadline and node.poll() is None:
+                executor.spin_once(timeout_sec=0.1)
+            if not windows:
+                raise RuntimeError("kite_sim published no diagnostics within 120 s")
+            first = len(windows) + 1            # the windows after the first full one
+            start = time.monotonic()
+            shown = 0
+            while time.monotonic() < start + seconds and node.poll() is None:
+                executor.spin_once(timeout_sec=0.1)
+                if time.monotonic() - start >= shown + 10.0:      # progress every 10 s
+                    shown += 10.0
+                    print(f"  node: {shown:.0f} / {seconds:g} s measured", flush=True)
+        finally:
+            node.send_signal(signal.SIGINT)
+            node.wait(timeout=60)
+            listener.destroy_node()
+            rclpy.shutdown(context=context)
+    measured = windows[first:]
+    if not measured:
+        raise RuntimeError("no diagnostics window to measure")
+    column = lambda key: np.array([float(w[key]) for w in measured])  # noqa: E731
+    overruns = int(float(measured[-1]["overruns"])) - int(float(windows[first - 1]["overruns"]))
+    print(f"The node: kite_sim realtime at 50 Hz recording every topic, {len(measured)} s measured "
+          "after its first second")
+    print(f"{'mean ms':>9}{'p99 ms':>9}{'worst window p99 ms':>21}{'max ms':>9}{'overruns':>10}"
+          f"{'RTF':>7}")
+    print(f"{column('compute_mean_ms').mean():>9.2f}{np.median(column('compute_p99_ms')):>9.2f}"
+          f"{column('compute_p99_ms').max():>21.2f}{column('compute_max_ms').max():>9.2f}"
+          f"{overruns:>10d}{column('real_time_factor').mean():>7.2f}")
+    print("(compute: a step's solver call, observation, messages, publishing and recording; p99: "
+          "the median over\n the one-second windows of each window's 99th percentile; overruns: "
+          "steps longer than the 20 ms period)")
+
+
 SECTIONS = {"particles": bench_particles, "solvers": bench_solvers, "recording": bench_recording,
-            "loop": bench_loop, "batch": bench_batch}
+            "loop": bench_loop, "batch": bench_batch, "node": bench_node}
 
 
 def main() -> None:
@@ -308,6 +379,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--kites", type=int, help="batch: this many kites only")
     parser.add_argument("--json", action="store_true", help="batch --kites N: one JSON line")
+    parser.add_argument("--node-seconds", type=float, default=60.0,
+                        help="node: how long to measure (s)")
     args = parser.parse_args()
     unknown = set(args.sections) - set(SECTIONS)
     if unknown:
@@ -319,6 +392,8 @@ def main() -> None:
     for name in args.sections or SECTIONS:
         if name == "batch":
             bench_batch(args.repeat, args.kites, args.json)
+        elif name == "node":
+            bench_node(args.repeat, args.node_seconds)
         else:
             SECTIONS[name](args.repeat)
         if not args.json:
