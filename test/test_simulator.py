@@ -406,12 +406,12 @@ def test_the_compiled_entries_fly_as_the_dispatchers_and_follow_a_new_model():
             if k == 30:
                 sim.set_environment(Environment(v_ref=11.0, profile="log"))
             if not through_entries:
-                sim.stepper._advance, sim._kite_values = radau_iia.advance, kite_values
+                sim.stepper._advance.reset()
+                sim._kite_values.reset()
             o = sim.step(0.02, Inputs(aileron=math.radians(2.0), winch_speed=1.0))
             rows.append(np.concatenate([sim.stepper.y, [o.airspeed, o.tether_force_ground]]))
-        if through_entries:
-            assert sim.stepper._advance is not radau_iia.advance
-            assert sim._kite_values is not kite_values
+        assert sim.stepper._advance.call is not radau_iia.advance
+        assert sim._kite_values.call is not kite_values
         return np.array(rows)
 
     assert np.array_equal(fly(True), fly(False))

@@ -273,7 +273,7 @@ def surface_area(s, m):
 
 
 @njit(cache=True, inline='always')
-def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, buf, forces, surf):
+def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, forces, surf):
     """Lift, drag and moment of the four surfaces, the moment couples on m1/m4 and the fuselage
     drag (docs/model.md §3). `axes` (5, 3) receives e_x, e_y, e_z and the dihedral axes' scratch;
     `surf` (4, N_SURFACE_DIAG) receives each surface's α_eff, C_L, C_D, C_M, |v_a,proj|."""
@@ -347,7 +347,7 @@ def particle_forces(y, inputs, m, w):
 @njit(cache=True, inline='always')
 def kite_air_forces(pos, vel, ko, inputs, m, w):
     """The surfaces' forces and couples and the fuselage drag, added into w.forces."""
-    kite_aerodynamic_forces(pos, vel, ko, inputs, m, w.axes, w.buf, w.forces, w.surfaces)
+    kite_aerodynamic_forces(pos, vel, ko, inputs, m, w.axes, w.forces, w.surfaces)
     if m.parasite_drag_area > 0.0 or m.fuselage_wetted_area > 0.0:
         v_a = apparent_wind_of(vec3(pos, ko), vec3(vel, ko), m.wind)
         rho = air_density(pos[ko, 2], m.rho_0)
@@ -407,7 +407,7 @@ class Workspace(NamedTuple):
     """Preallocated buffers of one model evaluation (and its diagnostics)."""
     forces: np.ndarray     # (N, 3)
     masses: np.ndarray     # (N,)
-    buf: np.ndarray        # (6,) scratch
+    buf: np.ndarray        # (3,) scratch: one spring's or segment's force
     axes: np.ndarray       # (5, 3) e_x, e_y, e_z, wing-half axes
     surfaces: np.ndarray   # (4, N_SURFACE_DIAG)
     diag: np.ndarray       # (N_DIAG,)
@@ -416,5 +416,5 @@ class Workspace(NamedTuple):
 
 def make_workspace(n_segments: int) -> Workspace:
     n_p = moving_particles(n_segments)
-    return Workspace(np.zeros((n_p, 3)), np.zeros(n_p), np.zeros(6), np.zeros((5, 3)),
+    return Workspace(np.zeros((n_p, 3)), np.zeros(n_p), np.zeros(3), np.zeros((5, 3)),
                      np.zeros((4, N_SURFACE_DIAG)), np.zeros(N_DIAG), np.zeros(3))

@@ -11,6 +11,26 @@ from __future__ import annotations
 from numba import typeof
 
 
+class CompiledCall:
+    """`dispatcher` called through numba the first time (which compiles or loads it), then
+    through the entry compiled for those arguments' types; reset() when they may change."""
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        self.reset()
+
+    def reset(self) -> None:
+        self.call = self._first
+
+    def _first(self, *args):
+        result = self.dispatcher(*args)
+        self.call = compiled_entry(self.dispatcher, *args)
+        return result
+
+    def __call__(self, *args):
+        return self.call(*args)
+
+
 def compiled_entry(dispatcher, *args):
     """The entry of `dispatcher`'s version compiled for the types of `args`, or the dispatcher
     itself when there is none yet (call it once through the dispatcher first)."""

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import radau_iia as radau
-from .compiled import compiled_entry
+from .compiled import CompiledCall
 from .second_order import to_model_layout, to_solver_layout
 from .solvers import SolverSettings, StepStatistics, Stepper
 
@@ -24,6 +24,7 @@ def solver_tolerances(n_positions: int, settings: SolverSettings) -> tuple[float
 class RadauStepper(Stepper):
     def __init__(self, problem, t0, y0, settings):
         self.rtol, self.atol = solver_tolerances(3 * problem.w.masses.shape[0], settings)
+        self._advance = CompiledCall(radau.advance)
         super().__init__(problem, t0, y0, settings)
 
     @property
@@ -34,7 +35,8 @@ class RadauStepper(Stepper):
     def problem(self, problem) -> None:
         # another problem (Simulator._new_model): the compiled entry (sim/compiled.py) is
         # looked up again at the next step
-        self._problem, self._advance = problem, radau.advance
+        self._problem = problem
+        self._advance.reset()
 
     def _start(self, t0, y0, inith):
         s = self.settings
@@ -55,8 +57,6 @@ class RadauStepper(Stepper):
     def _attempt(self, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
         """One compiled call to reach t_end: (ok, why not)."""
         status = self._advance(self.problem, self.memory, t_end)
-        if self._advance is radau.advance:
-            self._advance = compiled_entry(radau.advance, self.problem, self.memory, t_end)
         return self.attempted(status, t_end, stats)
 
     def attempted(self, status: int, t_end: float, stats: StepStatistics) -> tuple[bool, str]:

@@ -24,7 +24,7 @@ from ..model.kite import KiteDefinition
 from ..model.mass import INERTIA_NAMES
 from ..model.tether import TetherParameters
 from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
-from .compiled import compiled_entry
+from .compiled import CompiledCall
 from .initial_state import InitialState, initial_state, loaded_structure
 from .model_setup import (LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays, floats,
                           wind_field)
@@ -68,7 +68,7 @@ class Simulator:
         self._report = make_workspace(self.n_segments)
         self._values = np.zeros(len(VALUES))          # the observation's compiled values
         self._inputs = np.zeros(N_INPUTS)
-        self._kite_values = kite_values     # its compiled entry after the first step (_observe)
+        self._kite_values = CompiledCall(kite_values)    # through its entry (sim/compiled.py)
         # the model as every solver takes it: constants, this step's inputs, workspaces
         self.problem = kite_problem(self.model, self._inputs, self.n_particles)
         self.wing_area = planform_area(self.kite.wing)
@@ -171,7 +171,7 @@ class Simulator:
         """The model with `changes` from now on: the state goes on from where it is, the solver
         starts afresh from it (its Jacobian was the old model's)."""
         self.model = self.model._replace(**changes)
-        self._kite_values = kite_values
+        self._kite_values.reset()
         self.problem = self.problem._replace(m=self.model)
         self.stepper.problem = self.problem
         self.stepper.reset(self.time, self.stepper.y.copy())
@@ -295,10 +295,7 @@ class Simulator:
                  touchdown: bool) -> Observation:
         n_p, ko = self.n_particles, self.n_particles - N_KITE
         w = self._report
-        args = (y, self._inputs, self.model, w, self._values)
-        attitude = self._kite_values(*args)
-        if self._kite_values is kite_values:
-            self._kite_values = compiled_entry(kite_values, *args)
+        attitude = self._kite_values(y, self._inputs, self.model, w, self._values)
         # the Observation's arrays are views of one copy of the state and one of the values
         state, row = y[:6 * n_p].copy(), self._values.copy()
         pos, vel = state[:3 * n_p].reshape(n_p, 3), state[3 * n_p:].reshape(n_p, 3)
