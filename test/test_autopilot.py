@@ -97,6 +97,23 @@ def test_the_planner_turns_up_at_each_end_and_counts_figures():
     assert g.phase == "turn_at_right" and g.turn == 1
 
 
+
+def test_down_loops_turn_each_end_the_other_way_through_the_bottom():
+    """turns: down. At the left end (flying towards +azimuth, χ ≈ +π/2) a down-loop turns χ up
+    through π (the ground), clockwise; the legs and the figures count as for up-loops."""
+    planner = FigureEightPlanner(FigureEightSettings(elevation_deg=27, azimuth_deg=30,
+                                                     turn_azimuth_deg=25, turns="down"))
+    g = planner.calc_output(state_at(azimuth_deg=26.0, course_deg=90.0))
+    assert g.phase == "turn_at_left" and g.turn == 1
+    planner.phase = "to_right"
+    g = planner.calc_output(state_at(azimuth_deg=-26.0, course_deg=-90.0))
+    assert g.phase == "turn_at_right" and g.turn == -1
+    # the forced direction is the flight path controller's: from χ = +90° towards the next
+    # attractor's bearing (about -90°), clockwise means through 180°, a course error > 0
+    error = FlightPathController._course_error(state_at(azimuth_deg=26.0, course_deg=90.0),
+                                               RAD(-80.0), 1)
+    assert error > 0.0
+
 def test_the_cycle_goes_power_transition_reel_in_power_and_counts():
     settings = AutopilotSettings(cycle=CycleSettings(enabled=True, max_length=490.0, min_length=330.0,
                                                      reel_in_elevation_deg=40.0))
@@ -558,3 +575,34 @@ def test_the_flights_statistics_stream_one_cycle_at_a_time_and_agree_with_the_wh
     for streamed, reference in zip(stats.cycles(), whole):
         for key, value in reference.items():
             assert streamed[key] == pytest.approx(value, nan_ok=True), key
+
+
+def _turns_flown(turns, duration=50.0):
+    """The first reel-out of pumping_cycles (v_ref 9.3) with its turns up or down: per step in
+    a turn, the kite's climb rate (m/s) and the tether force at the ground (N)."""
+    from kite_sim_ros.sim.runner import build
+    from kite_sim_ros.io.schema import assignments
+    from kite_sim_ros.sim.scenario import load_scenario
+    scenario = load_scenario("pumping_cycles", assignments([f"autopilot.power.pattern.turns={turns}"]))
+    sim, _ = build(scenario)
+    autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
+    climb, force = [], []
+    for _ in range(int(duration * 50)):
+        state = KiteState.from_observation(sim.observation)
+        command = autopilot.step(state, 0.02)
+        sim.step(0.02, command.inputs)
+        if command.phase == "power" and command.pattern_phase.startswith("turn_at"):
+            climb.append(state.velocity[2])
+            force.append(state.tether_force)
+    assert autopilot.cycles == 0 and not sim.frozen
+    return np.array(climb), np.array(force)
+
+
+def test_up_loops_climb_in_their_turns_and_down_loops_dive_and_keep_the_tension():
+    """Up-loops trade airspeed for height in the turns (FC114 flew them; the model's lose
+    10 m/s there and the force dips to a third of the stretch's); down-loops turn with gravity
+    and keep the tension (docs/power_curve.md, Up- or down-loops)."""
+    up_climb, up_force = _turns_flown("up")
+    down_climb, down_force = _turns_flown("down")
+    assert up_climb.mean() > 3.0 and down_climb.mean() < -3.0
+    assert down_force.min() > 1.5 * up_force.min()      # 947 against 462 N measured

@@ -40,6 +40,8 @@ class FigureEightSettings(Checked):
     max_descent_deg: float | None = setting(None, "the attractors at most this far below the "
                                             "kite, deg (none: where the pattern has them)",
                                             gt=0.0, lt=90.0)
+    turns: str = setting("up", "the turns at the ends go up (up-loops: the legs descend "
+                         "through the centre) or down (down-loops)", choices=("up", "down"))
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,8 @@ class FigureEightPlanner:
         course = bearing(state.elevation, state.azimuth, *self._target(side, state))
         # at the left end (flying towards +azimuth, χ ≈ +π/2) turning up means χ falls through 0
         turn = {"turn_at_left": -1, "turn_at_right": 1}.get(phase, 0)
+        if self.settings.turns == "down":      # through π, towards the ground
+            turn = -turn
         max_bank = None if self.settings.max_bank_deg is None else math.radians(self.settings.max_bank_deg)
         figures = self.figures
         if phase != self.phase and phase in ("to_left", "to_right"):
