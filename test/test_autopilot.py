@@ -583,7 +583,8 @@ def _turns_flown(turns, duration=50.0):
     from kite_sim_ros.sim.runner import build
     from kite_sim_ros.io.schema import assignments
     from kite_sim_ros.sim.scenario import load_scenario
-    scenario = load_scenario("pumping_cycles", assignments([f"autopilot.power.pattern.turns={turns}"]))
+    scenario = load_scenario("pumping_cycles",
+                             assignments([f"autopilot.power.pattern.turns={turns}"]))
     sim, _ = build(scenario)
     autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
     climb, force = [], []
