@@ -577,33 +577,46 @@ def test_the_flights_statistics_stream_one_cycle_at_a_time_and_agree_with_the_wh
             assert streamed[key] == pytest.approx(value, nan_ok=True), key
 
 
-def _turns_flown(turns, duration=50.0):
-    """The first reel-out of pumping_cycles (v_ref 9.3) with its turns up or down: per step in
-    a turn, the kite's climb rate (m/s) and the tether force at the ground (N)."""
-    from kite_sim_ros.sim.runner import build
+@functools.lru_cache(maxsize=None)
+def _first_reel_out(*settings, duration=50.0):
+    """The first reel-out of pumping_cycles (v_ref 9.3) with `settings` ("KEY=VALUE"), from its
+    first turn on: per step whether the pattern turns, the kite's climb rate (m/s), the tether
+    force at the ground (N) and the reel-out speed (m/s)."""
     from kite_sim_ros.io.schema import assignments
+    from kite_sim_ros.sim.runner import build
     from kite_sim_ros.sim.scenario import load_scenario
-    scenario = load_scenario("pumping_cycles",
-                             assignments([f"autopilot.power.pattern.turns={turns}"]))
+    scenario = load_scenario("pumping_cycles", assignments(list(settings)))
     sim, _ = build(scenario)
     autopilot = Autopilot(scenario.autopilot, kite=sim.kite)
-    climb, force = [], []
+    rows = []
     for _ in range(int(duration * 50)):
         state = KiteState.from_observation(sim.observation)
         command = autopilot.step(state, 0.02)
         sim.step(0.02, command.inputs)
-        if command.phase == "power" and command.pattern_phase.startswith("turn_at"):
-            climb.append(state.velocity[2])
-            force.append(state.tether_force)
+        turning = command.pattern_phase.startswith("turn_at")
+        if command.phase == "power" and (rows or turning):
+            rows.append((turning, state.velocity[2], state.tether_force, state.reel_out_speed))
     assert autopilot.cycles == 0 and not sim.frozen
-    return np.array(climb), np.array(force)
+    turning, climb, force, speed = map(np.array, zip(*rows))
+    return {"turning": turning, "climb": climb, "force": force, "speed": speed}
 
 
 def test_up_loops_climb_in_their_turns_and_down_loops_dive_and_keep_the_tension():
     """Up-loops trade airspeed for height in the turns (FC114 flew them; the model's lose
-    10 m/s there and the force dips to a third of the stretch's); down-loops turn with gravity
-    and keep the tension (docs/power_curve.md, Up- or down-loops)."""
-    up_climb, up_force = _turns_flown("up")
-    down_climb, down_force = _turns_flown("down")
-    assert up_climb.mean() > 3.0 and down_climb.mean() < -3.0
-    assert down_force.min() > 1.5 * up_force.min()      # 947 against 462 N measured
+    10 m/s there, and the force dips to a fifth of the stretch's as they end); down-loops turn
+    with gravity and keep the tension (docs/power_curve.md, Up- or down-loops)."""
+    up = _first_reel_out("autopilot.power.pattern.turns=up")
+    down = _first_reel_out("autopilot.power.pattern.turns=down")
+    assert up["climb"][up["turning"]].mean() > 3.0
+    assert down["climb"][down["turning"]].mean() < -3.0
+    assert down["force"].min() > 1.5 * up["force"].min()      # measured 947 against 352 N
+
+
+def test_a_drum_held_in_the_turns_leaves_the_kite_the_energy_to_keep_its_tension():
+    """turn_law_factor 0: in the turns the speed controller's set point is 0 instead of the law.
+    The drum takes T v from the kite while it climbs its up-loop (1.4 kN at 6 m/s, 8 kW, beside
+    the 5 kW the climb costs); held, the force after the turns stays far higher."""
+    law = _first_reel_out("autopilot.power.pattern.turns=up")
+    held = _first_reel_out("autopilot.power.winch.turn_law_factor=0")
+    assert held["speed"][held["turning"]].mean() < 0.5 * law["speed"][law["turning"]].mean()
+    assert held["force"].min() > 1.5 * law["force"].min()     # measured 731 against 352 N

@@ -52,6 +52,12 @@ class WinchSetPoint(Checked):
     v_set_in: float | None = setting(None, "controller: the speed controller's set point instead "
                                      "of the law, m/s (< 0 reels in); the force controllers still "
                                      "take charge at f_low and f_high")
+    # in an up-loop's turn the kite climbs on its own kinetic energy, and the drum takes T v of
+    # it on top (1.4 kN at 6 m/s: 8 kW, beside the climb's 5 kW); slowed there, the drum leaves
+    # the kite the energy to keep its tension (docs/power_curve.md, The drum in the turns)
+    turn_law_factor: float | None = setting(None, "controller: in the pattern's turns the "
+                                            "speed law's set point times this (none: 1)",
+                                            ge=0.0, le=1.0)
 
 
 @dataclass(frozen=True)
@@ -458,6 +464,9 @@ class Autopilot:
             if turn_out is not None:
                 held = self._phase_settings(turn_out[0]).glide_back.turn_out_reel_speed
                 v_set_in = v_set_in if held is None else held
+            elif (w.turn_law_factor is not None and v_set_in is None
+                  and guidance.phase.startswith("turn_at")):
+                v_set_in = w.turn_law_factor * controller.speed_law(state.tether_force)
             winch_next = controller.advance(state.tether_force, state.reel_out_speed, *limits,
                                             v_set_in=v_set_in)
             speed, force = winch_next.v_set, None
