@@ -50,6 +50,48 @@ def test_the_encoder_writes_mcap_ros2s_bytes_for_every_topic():
         assert cdr_encoder(name)(message) == bytes(reference), topic
 
 
+
+def test_every_topics_bytes_decode_in_rclpy_to_the_message_the_node_would_build():
+    """The live node publishes the encoder's bytes as they are (publish_raw): what an rclpy
+    subscriber decodes from them (rmw's own deserializer) is the ROS message of the same plain
+    data, field for field, on every topic of a flying step."""
+    from rclpy.serialization import deserialize_message
+    from kite_sim_ros.ros.convert import message_class, to_ros
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0))
+    o = sim.step(0.02, Inputs(aileron=0.05, winch_speed=1.0))
+    messages = observation_messages(o, prefix="kite2/")
+    assert len(messages) > 30
+    for topic, message in messages.items():
+        name = TOPIC_TYPES[topic]
+        decoded = deserialize_message(cdr_encoder(name)(message), message_class(name))
+        assert decoded == to_ros(name, message), topic
+
+
+def test_a_bag_from_the_nodes_bytes_is_the_bag_from_the_observations_also_across_a_reset(tmp_path):
+    """BagRecorder.write_observation(o, encoded), the live node's path, writes the bytes it is
+    given while the bag's time is the flight's; after a reset (the bag's stamps run on from the
+    last flight's) it builds the messages again: both bags hold the same messages at the same
+    log times, to the byte."""
+    sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0))
+    encoders = {topic: cdr_encoder(name) for topic, name in TOPIC_TYPES.items()}
+    with BagRecorder(tmp_path / "plain") as plain, BagRecorder(tmp_path / "given") as given:
+        for flight in range(2):
+            sim.reset()
+            for _ in range(5):
+                o = sim.step(0.02, Inputs(aileron=0.05, winch_speed=1.0))
+                encoded = {topic: encoders[topic](data)
+                           for topic, data in observation_messages(o).items()}
+                plain.write_observation(o)
+                given.write_observation(o, encoded)
+        assert given.flight_starts == plain.flight_starts and len(given.flight_starts) == 2
+
+    def records(folder):
+        with open(folder / f"{folder.name}_0.mcap", "rb") as f:
+            return [(channel.topic, message.log_time, message.data)
+                    for _, channel, message in make_reader(f).iter_messages(log_time_order=False)]
+    assert records(tmp_path / "given") == records(tmp_path / "plain")
+    assert len(records(tmp_path / "plain")) == 10 * len(TOPIC_TYPES) + len(STATIC_TOPIC_TYPES)
+
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory):
     """A short recorded flight: the observations and the bag."""
@@ -246,7 +288,7 @@ class FailingRecorder:
     def __init__(self, good):
         self.good, self.written, self.closed = good, 0, False
 
-    def write_observation(self, obs):
+    def write_observation(self, obs, encoded=None):
         if self.written >= self.good:
             raise OSError(28, "No space left on device", "bag_0.mcap")
         self.written += 1

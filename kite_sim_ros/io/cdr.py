@@ -1,17 +1,28 @@
-"""CDR encoders of plain-data messages (io/messages.py) for the bags, by rosbags' compiled
-serializers: each type is registered from the very ros2msg schema the bag declares for it
-(messages.message_definition), and its plain data converted to rosbags' message classes once
-per message, numeric arrays as numpy arrays in one piece.
+"""CDR encoders of plain-data messages (io/messages.py) for the bags and the live node: each
+type is compiled once into one Python function of `struct` packs, generated from the field tree
+that rosbags parses out of the very ros2msg schema the bag declares for it
+(messages.message_definition). Numeric arrays go in one piece (numpy's tobytes).
 
-mcap_ros2's dynamic serializer packs every array element in Python: 45 µs for an Odometry
-(its two covariances are 72 doubles), 0.33 ms for a step's 33 topics; this one writes the same
-bytes (tested for every topic) in about two thirds of the time, a third for an Odometry.
-A field the data leaves out takes the default its .msg gives it (geometry_msgs/Quaternion's
-w 1; messages.field_defaults), else its type's (0, "", false, an empty sequence, a zeroed
-array), as the ROS message classes and mcap_ros2 do.
+Why not a library's serializer as it is: mcap_ros2's dynamic serializer packs every array
+element in Python (45 µs for an Odometry, whose two covariances are 72 doubles); rosbags'
+generated serializers are fast but take its own message classes, and building those from plain
+data cost as much as serializing them (a step's 33 topics: 134 + 113 µs). Compiled from plain
+data the same step takes about a fifth of that. The bytes are rosbags' and mcap_ros2's to the
+byte (test_recorder.py, every topic and fields the data leaves out); rclpy subscribers read
+them as they are.
+
+A field the data leaves out takes the default its .msg gives it (geometry_msgs/Quaternion's w 1;
+messages.field_defaults), else its type's (0, "", false, an empty sequence, a zeroed array), as
+the ROS message classes and mcap_ros2 do.
+
+The layout (little-endian CDR, as rosbag2 writes it): a 4-byte encapsulation header, then each
+primitive aligned to its size counted from the header's end; a string is a uint32 length with
+its terminating NUL, the bytes and the NUL; a sequence a uint32 count and its elements, which
+align only if there are any; a fixed array its elements alone.
 """
 from __future__ import annotations
 
+import struct
 from functools import lru_cache
 from typing import Callable
 
@@ -21,21 +32,23 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from .messages import field_defaults, message_definition
 
-# the ROS primitive types rosbags takes as numpy arrays (strings stay lists)
-ARRAY_DTYPES = {"bool": np.bool_, "byte": np.uint8, "char": np.uint8, "int8": np.int8,
-                "uint8": np.uint8, "int16": np.int16, "uint16": np.uint16, "int32": np.int32,
-                "uint32": np.uint32, "int64": np.int64, "uint64": np.uint64,
-                "float32": np.float32, "float64": np.float64}
+# CDR, little endian (encapsulation kind 0x0001), options 0
+HEADER = b"\x00\x01\x00\x00"
+# format character and size of each primitive with a numeric value
+PRIMITIVES = {"bool": ("?", 1), "byte": ("B", 1), "char": ("B", 1), "int8": ("b", 1),
+              "uint8": ("B", 1), "int16": ("h", 2), "uint16": ("H", 2), "int32": ("i", 4),
+              "uint32": ("I", 4), "int64": ("q", 8), "uint64": ("Q", 8), "float32": ("f", 4),
+              "float64": ("d", 8)}
+# the numpy dtype of each, for arrays in one piece
+ARRAY_DTYPES = {name: np.dtype("<" + ("?" if c == "?" else c)) for name, (c, _) in
+                PRIMITIVES.items()}
 
 _STORE = get_typestore(Stores.EMPTY)
 
 
 def cdr_encoder(type_name: str) -> Callable[[dict], bytes]:
     """encode(message) -> the CDR bytes of a plain-data message of pkg/msg/Type."""
-    convert = _message_converter(_registered(type_name))
-    encode = lambda message: bytes(_STORE.serialize_cdr(convert(message), type_name))  # noqa: E731
-    encode({})       # rosbags generates a type's serializer on its first use, ~10 ms: now
-    return encode
+    return _compiled(type_name)
 
 
 @lru_cache(maxsize=None)
@@ -47,35 +60,127 @@ def _registered(type_name: str) -> str:
 
 
 @lru_cache(maxsize=None)
-def _message_converter(type_name: str):
-    cls = _STORE.types[type_name]
-    defaults = field_defaults(type_name)
-    fields = [(name, _field_converter(kind, detail, defaults.get(name)))
-              for name, (kind, detail) in _STORE.fielddefs[type_name][1]]
-
-    def convert(data=None):
-        data = data or {}
-        return cls(**{name: field(data[name]) if name in data else field()
-                      for name, field in fields})
-    return convert
+def _compiled(type_name: str) -> Callable[[dict], bytes]:
+    source = _Generator().function(_registered(type_name))
+    namespace = {"pack": struct.pack, "np": np, "ZEROS": bytes(8), "HEADER": HEADER,
+                 "DTYPES": ARRAY_DTYPES}
+    exec(compile(source, f"<cdr {type_name}>", "exec"), namespace)   # the source is ours
+    encode = namespace["encode"]
+    encode.__doc__ = f"The CDR bytes of a plain-data {type_name}."
+    return encode
 
 
-def _field_converter(kind, detail, msg_default=None):
-    """value -> the field's rosbags value; called without one, its default."""
-    if kind == Nodetype.NAME:
-        return _message_converter(detail)
-    if kind == Nodetype.BASE:
-        default = ({"string": "", "bool": False}.get(detail[0], 0) if msg_default is None
-                   else msg_default)
-        return lambda value=default: value
-    (element_kind, element_detail), length = detail
-    if element_kind == Nodetype.BASE and element_detail[0] in ARRAY_DTYPES:
-        dtype = ARRAY_DTYPES[element_detail[0]]
-        size = length if kind == Nodetype.ARRAY else 0
-        empty = np.zeros(size, dtype) if msg_default is None else np.asarray(msg_default, dtype)
-        return lambda value=None: empty.copy() if value is None else np.asarray(value, dtype)
-    element = _field_converter(element_kind, element_detail)
-    if kind == Nodetype.ARRAY:         # a fixed array of strings or messages
-        return lambda value=None: ([element() for _ in range(length)] if value is None
-                                   else [element(item) for item in value])
-    return lambda value=None: [] if value is None else [element(item) for item in value]
+class _Generator:
+    """Python source that appends one message's fields to `out` (a bytearray that starts with
+    the header). Consecutive primitives whose alignment the first one's implies are one pack,
+    their padding given as pad bytes; before anything else `out` is aligned at run time."""
+
+    def __init__(self):
+        self.lines: list[str] = []
+        self.run: list[tuple[str, int, str]] = []   # (format, size, expression) to pack
+        self.names = 0
+
+    def function(self, type_name: str) -> str:
+        self.lines = ["def encode(message):", "    out = bytearray(HEADER)"]
+        self._message(type_name, "message", 1)
+        self._flush(1)
+        self.lines.append("    return bytes(out)")
+        return "\n".join(self.lines) + "\n"
+
+    def _local(self, expression: str, indent: int) -> str:
+        """A new local variable holding `expression` (assigned before the pending run's pack,
+        which does not read it)."""
+        self.names += 1
+        name = f"v{self.names}"
+        self._emit(indent, f"{name} = {expression}")
+        return name
+
+    def _emit(self, indent: int, line: str) -> None:
+        self.lines.append("    " * indent + line)
+
+    def _align(self, indent: int, size: int) -> None:
+        if size > 1:
+            self._emit(indent, f"out += ZEROS[:(4 - len(out)) % {size}]")
+
+    def _flush(self, indent: int) -> None:
+        """Pack the pending run of primitives."""
+        if not self.run:
+            return
+        offset, fmt = 0, "<"
+        for char, size, _ in self.run:
+            pad = -offset % size
+            fmt += "x" * pad + char
+            offset += pad + size
+        self._align(indent, self.run[0][1])
+        self._emit(indent, f"out += pack({fmt!r}, {', '.join(e for _, _, e in self.run)})")
+        self.run = []
+
+    def _message(self, type_name: str, data: str, indent: int) -> None:
+        defaults = field_defaults(type_name)
+        for field, (kind, detail) in _STORE.fielddefs[_registered(type_name)][1]:
+            default = defaults.get(field)
+            value = f"{data}.get({field!r}, {default!r})"
+            if kind == Nodetype.NAME:
+                self._message(_registered(detail), self._local(f"{value} or {{}}", indent),
+                              indent)
+            elif kind == Nodetype.BASE and detail[0] == "string":
+                self._string(self._local(f"({value} or '').encode()", indent), indent)
+            elif kind == Nodetype.BASE and detail[0] in PRIMITIVES:
+                if default is None:
+                    default = False if detail[0] == "bool" else 0
+                self._primitive(detail[0], f"{data}.get({field!r}, {default!r})", indent)
+            elif kind == Nodetype.BASE:
+                raise NotImplementedError(f"CDR of {detail[0]} fields")
+            else:
+                (element_kind, element_detail), length = detail
+                self._array(kind == Nodetype.ARRAY, element_kind, element_detail, length,
+                            self._local(value, indent), indent)
+
+    def _primitive(self, name: str, expression: str, indent: int) -> None:
+        char, size = PRIMITIVES[name]
+        if self.run and size > self.run[0][1]:    # its padding depends on where the run began
+            self._flush(indent)
+        self.run.append((char, size, expression))
+
+    def _string(self, encoded: str, indent: int) -> None:
+        self._flush(indent)
+        self._align(indent, 4)
+        self._emit(indent, f"out += pack('<I', len({encoded}) + 1)")
+        self._emit(indent, f"out += {encoded}")
+        self._emit(indent, "out.append(0)")
+
+    def _array(self, fixed: bool, element_kind, element_detail, length: int, items: str,
+               indent: int) -> None:
+        """A fixed array (`length` elements) or a sequence, held in the local `items`."""
+        self._flush(indent)
+        if element_kind == Nodetype.BASE and element_detail[0] in PRIMITIVES:
+            name = element_detail[0]
+            empty = f"np.zeros({length}, DTYPES[{name!r}])" if fixed else "()"
+            self._emit(indent, f"{items} = np.asarray({empty} if {items} is None else {items}, "
+                               f"DTYPES[{name!r}])")
+            if fixed:
+                self._emit(indent, f"if {items}.size != {length}: raise ValueError("
+                                   f"f'a fixed array of {length} got {{{items}.size}}')")
+            else:
+                self._align(indent, 4)
+                self._emit(indent, f"out += pack('<I', {items}.size)")
+            self._emit(indent, f"if {items}.size:")
+            self._align(indent + 1, PRIMITIVES[name][1])
+            self._emit(indent + 1, f"out += {items}.tobytes()")
+            return
+        self._emit(indent, f"{items} = ([{{}}] * {length} if {items} is None else {items})"
+                   if fixed else f"{items} = () if {items} is None else {items}")
+        if not fixed:
+            self._align(indent, 4)
+            self._emit(indent, f"out += pack('<I', len({items}))")
+        self.names += 1
+        item = f"i{self.names}"
+        self._emit(indent, f"for {item} in {items}:")
+        if element_kind == Nodetype.BASE and element_detail[0] == "string":
+            self._string(self._local(f"{item}.encode()", indent + 1), indent + 1)
+        elif element_kind == Nodetype.NAME:
+            self._message(_registered(element_detail), self._local(f"{item} or {{}}", indent + 1),
+                          indent + 1)
+            self._flush(indent + 1)
+        else:
+            raise NotImplementedError(f"CDR of arrays of {element_detail}")

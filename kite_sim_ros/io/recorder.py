@@ -293,9 +293,12 @@ class BagRecorder:
         if time.monotonic() - self._last_flush >= self.flush_seconds:
             self.flush()
 
-    def write_observation(self, obs) -> None:
+    def write_observation(self, obs, encoded: dict | None = None) -> None:
         """Every topic of docs/design.md §2 that an Observation carries (and /tf_static first
-        in each file)."""
+        in each file). `encoded`: its topics already in CDR ({topic: bytes}, as the live node
+        publishes them: observation_messages stamped with the observation's time, frames
+        prefixed as this bag's), written as they are; after a reset, when the bag's stamps run
+        on from the last flight's, built again from the observation."""
         if self.closed:
             return
         stamp = self.log_time(obs.time)
@@ -304,6 +307,13 @@ class BagRecorder:
             self._static_written = True
             for topic, message in static_messages(prefix=self.prefix, t=t).items():
                 self._write(topic, STATIC_TOPIC_TYPES[topic], message, stamp)
+        if encoded is not None and stamp == time_ns(obs.time):
+            for topic, data in encoded.items():
+                if self.topics is None or topic in self.topics:
+                    type_name = TOPIC_TYPES[topic]
+                    self.write_serialized(absolute(topic, self.namespace), type_name, data,
+                                          stamp, self._encoder(type_name)[0])
+            return
         for topic, message in observation_messages(obs, prefix=self.prefix, t=t,
                                                    topics=self.topics).items():
             self._write(topic, TOPIC_TYPES[topic], message, stamp)
@@ -386,11 +396,11 @@ class ThreadedRecorder:
 
     def _run(self) -> None:
         while True:
-            obs = self._queue.get()
-            if obs is None:
+            step = self._queue.get()
+            if step is None:
                 return
             try:
-                self.recorder.write_observation(obs)
+                self.recorder.write_observation(*step)
             except Exception as e:          # OSError above all: the disk; never a silent stop
                 self.error = e
                 self.dropped += 1 + self._drain()
@@ -411,14 +421,15 @@ class ThreadedRecorder:
     def failed(self) -> bool:
         return self.error is not None
 
-    def write_observation(self, obs) -> None:
-        """Queue an observation; counted as dropped if the writer failed or fell a minute behind."""
+    def write_observation(self, obs, encoded: dict | None = None) -> None:
+        """Queue an observation (and its topics in CDR, BagRecorder.write_observation); counted
+        as dropped if the writer failed or fell a minute behind."""
         import queue
         if self.error is not None:
             self.dropped += 1
             return
         try:
-            self._queue.put_nowait(obs)
+            self._queue.put_nowait((obs, encoded))
         except queue.Full:
             self.dropped += 1
 

@@ -27,6 +27,7 @@ from .. import compile_cache
 from ..cli.errors import REFUSED, describe
 from ..control.assisted import AssistedSettings, FlyByWire
 from ..control.kite_state import KiteState
+from ..io.cdr import cdr_encoder
 from ..io.recorder import BagRecorder, ThreadedRecorder, info_data
 from ..model.fields import Checked, setting
 from ..sim.scenario import Scenario, flight_info, load_scenario
@@ -130,6 +131,7 @@ class KiteSimNode(Node):
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         commands = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.pubs = self._make_publishers(TOPIC_TYPES)
+        self.encoders = {topic: cdr_encoder(type_name) for topic, type_name in TOPIC_TYPES.items()}
         # latched: a viewer that starts later gets the static frames too
         static_pubs = self._make_publishers(STATIC_TOPIC_TYPES)
         for topic, message in static_messages(prefix=self.prefix).items():
@@ -338,15 +340,19 @@ class KiteSimNode(Node):
             self._publish_diagnostics()
 
     def _publish(self, o, record=True):
-        for topic, data in observation_messages(o, prefix=self.prefix).items():
+        # each message is encoded once (io/cdr.py, a fifth of building the ROS message classes
+        # and having rclpy serialize them): published and recorded as they are
+        encoded = {topic: self.encoders[topic](data)
+                   for topic, data in observation_messages(o, prefix=self.prefix).items()}
+        for topic, data in encoded.items():
             if topic in self.pubs:
-                self.pubs[topic].publish(to_ros(TOPIC_TYPES[topic], data))
+                self.pubs[topic].publish(data)
         if self.clock_pub is not None:
             clock = Clock()
             clock.clock.sec, clock.clock.nanosec = divmod(_nanoseconds(o.time), 1_000_000_000)
             self.clock_pub.publish(clock)
         if self.recorder is not None and record:
-            self.recorder.write_observation(o)
+            self.recorder.write_observation(o, encoded)
         if self.live_view is not None:
             self.live_view.publish(o)
 
