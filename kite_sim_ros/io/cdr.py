@@ -7,9 +7,9 @@ Why not a library's serializer as it is: mcap_ros2's dynamic serializer packs ev
 element in Python (45 µs for an Odometry, whose two covariances are 72 doubles); rosbags'
 generated serializers are fast but take its own message classes, and building those from plain
 data cost as much as serializing them (a step's 33 topics: 134 + 113 µs). Compiled from plain
-data the same step takes about a fifth of that. The bytes are rosbags' and mcap_ros2's to the
-byte (test_recorder.py, every topic and fields the data leaves out); rclpy subscribers read
-them as they are.
+data the same step takes 68 µs. The bytes are rosbags' and mcap_ros2's to the byte
+(test_recorder.py, every topic and fields the data leaves out); rclpy subscribers decode them
+to the node's messages.
 
 A field the data leaves out takes the default its .msg gives it (geometry_msgs/Quaternion's w 1;
 messages.field_defaults), else its type's (0, "", false, an empty sequence, a zeroed array), as
@@ -40,8 +40,7 @@ PRIMITIVES = {"bool": ("?", 1), "byte": ("B", 1), "char": ("B", 1), "int8": ("b"
               "uint32": ("I", 4), "int64": ("q", 8), "uint64": ("Q", 8), "float32": ("f", 4),
               "float64": ("d", 8)}
 # the numpy dtype of each, for arrays in one piece
-ARRAY_DTYPES = {name: np.dtype("<" + ("?" if c == "?" else c)) for name, (c, _) in
-                PRIMITIVES.items()}
+ARRAY_DTYPES = {name: np.dtype("<" + c) for name, (c, _) in PRIMITIVES.items()}
 
 _STORE = get_typestore(Stores.EMPTY)
 
