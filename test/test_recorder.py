@@ -67,11 +67,16 @@ def test_every_topics_bytes_decode_in_rclpy_to_the_message_the_node_would_build(
         assert decoded == to_ros(name, message), topic
 
 
-def test_a_bag_from_the_nodes_bytes_is_the_bag_from_the_observations_also_across_a_reset(tmp_path):
+def test_a_bag_from_the_nodes_bytes_is_the_bag_from_the_observations_also_across_a_reset(
+        tmp_path, monkeypatch):
     """BagRecorder.write_observation(o, encoded), the live node's path, writes the bytes it is
-    given while the bag's time is the flight's; after a reset (the bag's stamps run on from the
-    last flight's) it builds the messages again: both bags hold the same messages at the same
-    log times, to the byte."""
+    given while the bag's time is the flight's (it builds no message); after a reset (the bag's
+    stamps run on from the last flight's) it builds the messages again: both bags hold the same
+    messages at the same log times, to the byte."""
+    import kite_sim_ros.io.recorder as recorder_module
+    built = []
+    monkeypatch.setattr(recorder_module, "observation_messages",
+                        lambda *a, **k: built.append(1) or observation_messages(*a, **k))
     sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0))
     encoders = {topic: cdr_encoder(name) for topic, name in TOPIC_TYPES.items()}
     with BagRecorder(tmp_path / "plain") as plain, BagRecorder(tmp_path / "given") as given:
@@ -82,7 +87,9 @@ def test_a_bag_from_the_nodes_bytes_is_the_bag_from_the_observations_also_across
                 encoded = {topic: encoders[topic](data)
                            for topic, data in observation_messages(o).items()}
                 plain.write_observation(o)
+                before = len(built)
                 given.write_observation(o, encoded)
+                assert len(built) - before == flight       # 0: the bytes given; 1: built again
         assert given.flight_starts == plain.flight_starts and len(given.flight_starts) == 2
 
     def records(folder):
