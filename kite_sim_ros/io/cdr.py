@@ -117,17 +117,18 @@ class _Generator:
     def _message(self, type_name: str, data: str, indent: int) -> None:
         defaults = field_defaults(type_name)
         for field, (kind, detail) in _STORE.fielddefs[_registered(type_name)][1]:
+            primitive = kind == Nodetype.BASE and detail[0] in PRIMITIVES
             default = defaults.get(field)
+            if primitive and default is None:      # the type's own: 0 or false
+                default = False if detail[0] == "bool" else 0
             value = f"{data}.get({field!r}, {default!r})"
             if kind == Nodetype.NAME:
                 self._message(_registered(detail), self._local(f"{value} or {{}}", indent),
                               indent)
             elif kind == Nodetype.BASE and detail[0] == "string":
                 self._string(self._local(f"({value} or '').encode()", indent), indent)
-            elif kind == Nodetype.BASE and detail[0] in PRIMITIVES:
-                if default is None:
-                    default = False if detail[0] == "bool" else 0
-                self._primitive(detail[0], f"{data}.get({field!r}, {default!r})", indent)
+            elif primitive:
+                self._primitive(detail[0], value, indent)
             elif kind == Nodetype.BASE:
                 raise NotImplementedError(f"CDR of {detail[0]} fields")
             else:
