@@ -7,12 +7,13 @@ import math
 from numba import njit
 
 from .aero_tables import aero_lookup
+from .kernel import kernel
 
 KINEMATIC_VISCOSITY = 1.5e-5   # m²/s (thesis §6.2.2)
 MIN_FUSELAGE_REYNOLDS = 1e5    # the turbulent skin-friction law below is meaningless at low Re
 
 
-@njit(cache=True)
+@kernel
 def _unit(x, y, z):
     n = math.sqrt(x * x + y * y + z * z)
     return x / n, y / n, z / n
@@ -130,7 +131,7 @@ def moment_couple(moment, axis, nose_tail_distance, f_nose, f_tail):
         f_tail[k] += c * axis[k]
 
 
-@njit(cache=True)
+@kernel
 def skin_friction(speed, length):
     """Raymer's turbulent C_f = 0.455 / (log10 Re)^2.58 at Re = |v| l / ν (eq 6.3; Re floored
     at MIN_FUSELAGE_REYNOLDS), and its slope dC_f/d|v| = -2.58 C_f / (ln 10 log10(Re) |v|)
@@ -143,7 +144,7 @@ def skin_friction(speed, length):
     return c_f, -2.58 * c_f / (math.log(10.0) * log_re * speed)
 
 
-@njit(cache=True)
+@kernel
 def fuselage_drag(v_a, rho, wetted_area, form_factor, length, force):
     """Raymer's fuselage drag on m0 (eq 6.1-6.6) with the live Reynolds number, added into
     `force`: D_f = ½ rho |v_a|² S_wet C_f FF unit(v_a), C_f = 0.455 / (log10 Re)^2.58."""

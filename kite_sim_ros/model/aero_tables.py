@@ -15,6 +15,8 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import PchipInterpolator
 
+from .kernel import kernel
+
 TABLE_SIZE = 1024          # samples over [-180°, 180°] (thesis §5.2.3)
 POST_STALL_GAP_DEG = 5.0   # Kirke starts 5° beyond the end of the 3D polar
 POST_STALL_STEP_DEG = 1.0
@@ -144,7 +146,7 @@ def aero_lookup(coefficients, alpha):
             (1.0 - w) * coefficients[i, 2] + w * coefficients[i + 1, 2])
 
 
-@njit(cache=True)
+@kernel
 def aero_lookup_slopes(coefficients, alpha):
     """dC_L/dα, dC_D/dα, dC_M/dα (per rad) of aero_lookup's interpolation at α: the slopes of
     the table's interval holding α (for the analytic Jacobian)."""

@@ -28,6 +28,7 @@ from .aero_tables import aero_lookup, aero_lookup_slopes
 from .atmosphere import DENSITY_SCALE_HEIGHT, air_density
 from .dynamics import (N_KITE, surface_area, surface_flap_angle, wind_vector,
                        wind_velocity_slope)
+from .kernel import kernel
 
 KITE_COLUMNS = 6 * N_KITE          # positions then velocities of m0..m5
 KITE_VELOCITY = 3 * N_KITE
@@ -215,7 +216,7 @@ def couple_tangent(moment, d14, axis, aw, nose, tail):
             tail[i, k] += change
 
 
-@njit(cache=True)
+@kernel
 def surface_tangent(s, kite_pos, kite_vel, inputs, m, d14, wing_cl, aw):
     """Surface s's force on its particle and its couple on m1/m4 (kite_aerodynamic_forces),
     their tangents added into aw.forces; returns the surface's C_L (the wing's, for the tail's
@@ -263,7 +264,7 @@ def surface_tangent(s, kite_pos, kite_vel, inputs, m, d14, wing_cl, aw):
     return cl
 
 
-@njit(cache=True)
+@kernel
 def body_drag_tangent(kite_pos, kite_vel, m, aw):
     """The parasite and fuselage drag on m0 (aero_forces.parasite_drag, fuselage_drag), the
     fuselage's C_f following the airspeed (aero_forces.skin_friction)."""
@@ -286,7 +287,7 @@ def body_drag_tangent(kite_pos, kite_vel, m, aw):
         quadratic_drag_tangent(va, dva, rho, ds[D_RHO], area * c_f, dcoef, aw.forces[0])
 
 
-@njit(cache=True)
+@kernel
 def kite_air_jacobian(kite_pos, kite_vel, inputs, m, aw):
     """∂F/∂(p, v) of the air's forces on the six kite particles over their 36 coordinates, into
     aw.forces (N_KITE, 3, KITE_COLUMNS)."""
@@ -306,7 +307,7 @@ def kite_air_jacobian(kite_pos, kite_vel, inputs, m, aw):
 
 # --- the tether -------------------------------------------------------------------------------
 
-@njit(cache=True)
+@kernel
 def segment_drag_tangent(p_a, p_b, v_a, v_b, m, aw):
     """The tangent of the drag of the segment a→b (tether.tether_segment_drag: the apparent
     wind at the midpoint perpendicular to the segment, F = ½ ρ |v⊥| |s| d C_D v⊥) over its
@@ -364,7 +365,7 @@ def scatter_segment(a, b, masses, out, jx, jv):
 
 # --- both, into the Jacobian --------------------------------------------------------------------
 
-@njit(cache=True)
+@kernel
 def air_force_jacobian(pos, vel, inputs, m, masses, origin, aw, jx, jv):
     """The air's forces' derivatives divided by the masses, added into ∂a/∂x (jx) and ∂a/∂v (jv)
     of dynamics' layout: the kite's block and every tether segment's."""

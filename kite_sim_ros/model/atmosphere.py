@@ -4,9 +4,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from numba import njit
 
 from .fields import Checked, setting
+from .kernel import kernel
 
 RHO_0 = 1.225              # kg/m³ at sea level
 DENSITY_SCALE_HEIGHT = 8550.0
@@ -17,32 +17,32 @@ PROFILES = {"uniform": PROFILE_UNIFORM, "power": PROFILE_POWER, "log": PROFILE_L
             "fitted": PROFILE_FITTED}
 
 
-@njit(cache=True)
+@kernel
 def air_density(z, rho_0=RHO_0):
     """Air density at height z, rho = rho_0 exp(-z / 8550 m), rho_0 = 1.225 kg/m³ (§5.4)."""
     return rho_0 * math.exp(-z / DENSITY_SCALE_HEIGHT)
 
 
-@njit(cache=True)
+@kernel
 def power_law_factor(z, z_ref, alpha):
     """Power-law wind factor (z / z_ref)^alpha (§5.4)."""
     return (z / z_ref) ** alpha
 
 
-@njit(cache=True)
+@kernel
 def log_law_factor(z, z_ref, z0):
     """Logarithmic wind factor ln(z / z0) / ln(z_ref / z0) (§5.4)."""
     return math.log(z / z0) / math.log(z_ref / z0)
 
 
-@njit(cache=True)
+@kernel
 def fitted_law_factor(z, z_ref, z0, alpha, k):
     """Fitted profile v_log + K (v_log - v_exp), as a factor of v_ref (§5.4)."""
     log1 = log_law_factor(z, z_ref, z0)
     return log1 + k * (log1 - power_law_factor(z, z_ref, alpha))
 
 
-@njit(cache=True)
+@kernel
 def wind_factor(z, profile, z_ref, z0, alpha, k):
     """v_w(z) / v_ref for a profile id; linear taper to 0 below Z_FLOOR keeps it finite."""
     if profile == PROFILE_UNIFORM:
@@ -59,7 +59,7 @@ def wind_factor(z, profile, z_ref, z0, alpha, k):
     return f
 
 
-@njit(cache=True)
+@kernel
 def wind_factor_slope(z, profile, z_ref, z0, alpha, k):
     """d/dz of wind_factor (for the analytic Jacobian): α f / z for the power law,
     1 / (z ln(z_ref / z0)) for the log law, their combination for the fitted profile; below

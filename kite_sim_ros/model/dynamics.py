@@ -18,6 +18,7 @@ from .aero_forces import (body_axes, dihedral_axes, flap_angle, flow_angle, fuse
                            moment_couple, parasite_drag, surface_force, tail_downwash_angle)
 from .atmosphere import air_density, wind_factor, wind_factor_slope
 from .ground import ground_force
+from .kernel import kernel
 from .tether import (spring_damper_force, tether_particle_mass, tether_segment_drag,
                      tether_segment_force, tether_segment_length, tether_segment_stiffness)
 from .winch import winch_acceleration
@@ -105,7 +106,7 @@ def wind_velocity(z, wind):
                                     wind.k_profile)
 
 
-@njit(cache=True)
+@kernel
 def wind_velocity_slope(z, wind):
     """dv_w/dz at height z (the wind shear, for the analytic Jacobian)."""
     return wind.v_ref * wind_factor_slope(z, wind.profile, wind.z_ref, wind.z0, wind.alpha,
@@ -322,7 +323,7 @@ def kite_aerodynamic_forces(pos, vel, ko, inputs, m, axes, forces, surf):
         surf[s, SURF_CM], surf[s, SURF_SPEED] = cm, speed
 
 
-@njit(cache=True)
+@kernel
 def particle_forces(y, inputs, m, w):
     """Total force on every moving particle into w.forces; fills the diagnostics too."""
     n_p = w.masses.shape[0]
@@ -359,7 +360,7 @@ def kite_air_forces(pos, vel, ko, inputs, m, w):
                                                      w.forces[ko])
 
 
-@njit(cache=True)
+@kernel
 def kite_air_force_total(y, inputs, m, w, out):
     """Sum of the aerodynamic forces on the kite (surfaces and fuselage), into out (3,)."""
     n_p = w.masses.shape[0]
@@ -395,7 +396,7 @@ def state_derivative(y, inputs, m, w, yd):
         yd[6 * n_p + 1] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def implicit_residual(y, yd, inputs, m, w, res):
     """R(t, y, ẏ) = ẏ - f(y) (§5.8), into res."""
     state_derivative(y, inputs, m, w, res)

@@ -7,9 +7,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from numba import njit
 
 from .fields import Checked, setting
+from .kernel import kernel
 
 
 @dataclass(frozen=True)
@@ -33,7 +33,7 @@ class GroundContact(Checked):
         return omega * omega, 2.0 * self.damping_ratio * omega, self.friction, self.friction_speed
 
 
-@njit(cache=True)
+@kernel
 def normal_force(z, v_z, mass, stiffness, damping):
     """F_n = max(0, m (ω² (-z) - 2ζω v_z)) below the ground (z < 0), else 0: it pushes only."""
     if z >= 0.0:
@@ -41,7 +41,7 @@ def normal_force(z, v_z, mass, stiffness, damping):
     return max(mass * (stiffness * (-z) - damping * v_z), 0.0)
 
 
-@njit(cache=True)
+@kernel
 def ground_force(p, v, mass, stiffness, damping, friction, friction_speed, out):
     """The ground's force on a particle at p moving at v, added into `out`: the normal force
     F_n up, and Coulomb friction against the horizontal velocity v_t, regularised,
@@ -55,7 +55,7 @@ def ground_force(p, v, mass, stiffness, damping, friction, friction_speed, out):
     return f_n
 
 
-@njit(cache=True)
+@kernel
 def ground_force_jacobian(p, v, mass, stiffness, damping, friction, friction_speed, jx, jv):
     """∂F/∂p into jx (3, 3) and ∂F/∂v into jv (3, 3) of ground_force (zero off the ground):
     ∂F_n/∂z = -m ω², ∂F_n/∂v_z = -2ζω m; F_t = -μ F_n g(v_t) with g = v_t / sqrt(|v_t|² + v_ε²),

@@ -18,6 +18,7 @@ from numba import njit
 from .air_jacobian import AirJacobianWorkspace, air_force_jacobian, make_air_jacobian_workspace
 from .dynamics import DIAG_GROUND_FORCE, IN_BRAKE, IN_V_SET, N_KITE, ORIGIN, particle_forces, vec3
 from .ground import ground_force, ground_force_jacobian
+from .kernel import kernel
 from .tether import (rope_tension, tether_particle_mass, tether_segment_length,
                      tether_segment_stiffness)
 from .winch import winch_acceleration_derivatives
@@ -83,7 +84,7 @@ def add_spring_blocks(i, j, masses, jw, jx, jv):
                 jv[3 * i + c, 3 * j + d] += kv / masses[i]
 
 
-@njit(cache=True)
+@kernel
 def spring_jacobian(pos, vel, tether_length, v_ro, inputs, m, w, jw, jx, jv):
     """Kite links, tether segments (with their dependence on l_t through l_s = l_t/n,
     k = c/l_s, k_d = d/l_s) and the winch's dependence on the ground tension."""
@@ -143,7 +144,7 @@ def spring_jacobian(pos, vel, tether_length, v_ro, inputs, m, w, jw, jx, jv):
             jx[3 * i + c, n3] += (proportional - accel * dm) / masses[i]
 
 
-@njit(cache=True)
+@kernel
 def ground_jacobian(pos, vel, masses, m, jw, jx, jv):
     """The ground's blocks (docs/model.md §5.3): each particle on it, its own 3 x 3."""
     g = m.ground
@@ -157,7 +158,7 @@ def ground_jacobian(pos, vel, masses, m, jw, jx, jv):
                 jv[3 * i + c, 3 * i + d] += jw.kv[c, d] / masses[i]
 
 
-@njit(cache=True)
+@kernel
 def acceleration_jacobian_blocks(y, inputs, m, w, jw, jx, jv):
     """∂a/∂x into jx and ∂a/∂v into jv at the model state y (layout of dynamics.py)."""
     n_p = w.masses.shape[0]

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from numba import njit
 
 from .fields import Checked, setting
+from .kernel import kernel
 
 
 @dataclass(frozen=True)
@@ -63,13 +64,13 @@ def spring_damper_force(p_i, p_j, v_i, v_j, rest_length, k_s, k_d, out):
 ROPE_SMOOTHING = 5.0        # N
 
 
-@njit(cache=True)
+@kernel
 def softplus(x):
     """ln(1 + e^x), without overflow."""
     return x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
 
 
-@njit(cache=True)
+@kernel
 def logistic(x):
     """1 / (1 + e^-x), the derivative of softplus, without overflow."""
     if x >= 0.0:
@@ -78,7 +79,7 @@ def logistic(x):
     return e / (1.0 + e)
 
 
-@njit(cache=True)
+@kernel
 def rope_tension(spring, damper):
     """The rope's tension (ROPE_SMOOTHING): T_raw = S + D w(S / F_ε), with S = k_s (|s| - l) the
     spring's part, D = k_d ŝ·ṡ the damper's, and w = logistic, so that a slack rope (S < 0)

@@ -10,9 +10,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .fields import Checked, SettingError, setting
+from .kernel import kernel
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -86,13 +86,13 @@ class WinchParameters(Checked):
                          self.brake_rate])
 
 
-@njit(cache=True)
+@kernel
 def smooth_sign(x, eps):
     """Δsign(x) = x / sqrt(x² + ε²), a sign that is smooth through 0 (§5b)."""
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(cache=True)
+@kernel
 def generator_torque(slip, omega_sync, voltage, rotor_resistance, inductivity, omega_sync_nom):
     """Torque of the asynchronous machine, τ_g = u² R2 Δ / (ω_s² (R2² + L² Δ²)), with field
     weakening above the nominal synchronous speed: ω_s = max(ω_sn, |ω_sync|) (§5b)."""
@@ -101,13 +101,13 @@ def generator_torque(slip, omega_sync, voltage, rotor_resistance, inductivity, o
             / (omega_s * omega_s * (rotor_resistance**2 + (inductivity * slip) ** 2)))
 
 
-@njit(cache=True)
+@kernel
 def friction_torque(omega, v_ro, coulomb, viscous, eps):
     """Drum and gearbox friction τ_f = τ_s Δsign(ω) + c_f v_ro (§5b)."""
     return coulomb * smooth_sign(omega, eps) + viscous * v_ro
 
 
-@njit(cache=True)
+@kernel
 def winch_acceleration(v_ro, v_set, tether_force, braking, p):
     """Reel-out acceleration a = (r/n)(τ_g + (r/n) F_t - τ_f) / I, or -25 v_ro with the brake on
     (§5b). `p` is WinchParameters.packed()."""
@@ -135,7 +135,7 @@ def rate_limited_set_speed(v_set_wanted: float, v_set_last: float, dt: float,
     return v_set_last + min(max(v_set_wanted - v_set_last, -step), step)
 
 
-@njit(cache=True)
+@kernel
 def winch_acceleration_derivatives(v_ro, v_set, tether_force, braking, p):
     """∂a/∂v_ro and ∂a/∂F_t of winch_acceleration (§5b): dτ_g/dΔ = u² R2 (R2² - L²Δ²) /
     (ω_s² (R2² + L²Δ²)²), dΔsign/dω = ε² / (ω² + ε²)^(3/2)."""

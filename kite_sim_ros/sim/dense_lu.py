@@ -3,10 +3,11 @@ matrices of the size of the velocity block (tens of unknowns): a hand loop in nu
 call into LAPACK at this size and allocates nothing."""
 from __future__ import annotations
 
-from numba import njit
+
+from ..model.kernel import kernel
 
 
-@njit(cache=True)
+@kernel
 def lu_factor(a, pivots):
     """P A = L U in place (unit lower L below the diagonal, as LAPACK's getrf); False if a pivot
     is exactly zero."""
@@ -32,7 +33,7 @@ def lu_factor(a, pivots):
     return True
 
 
-@njit(cache=True)
+@kernel
 def lu_solve(lu, pivots, b):
     """Solve A x = b in place with the factors of lu_factor."""
     n = lu.shape[0]

@@ -40,6 +40,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..model.kernel import kernel
 from .dense_lu import lu_factor, lu_solve
 from .second_order import acceleration, acceleration_jacobian
 
@@ -147,7 +148,8 @@ def update_scale(mem):
 def rhs(problem, y, out):
     """f(y) = (v, a(x, v)) of the second-order system."""
     n2 = y.shape[0] // 2
-    out[:n2] = y[n2:]
+    for i in range(n2):
+        out[i] = y[n2 + i]
     acceleration(problem, y[:n2], y[n2:], out[n2:])
 
 
@@ -349,7 +351,7 @@ def fit_to_interval(h, remaining, quot1):
     return remaining / math.ceil(remaining / h)
 
 
-@njit(cache=True)
+@kernel
 def advance(problem, mem, t_end):
     """Integrate from mem.s[S_T] to t_end; returns a STATUS_* code and leaves what it cost in
     mem.count. On failure the state is that of the last accepted step."""

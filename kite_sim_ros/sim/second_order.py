@@ -54,8 +54,9 @@ def to_model_layout(x: np.ndarray) -> np.ndarray:
 @njit(cache=True, inline='always')
 def fill_model_state(x, v, y):
     n3 = x.shape[0] - 1
-    y[:n3] = x[:n3]
-    y[n3:2 * n3] = v[:n3]
+    for k in range(n3):
+        y[k] = x[k]
+        y[n3 + k] = v[k]
     y[2 * n3] = x[n3]
     y[2 * n3 + 1] = v[n3]
 
@@ -67,7 +68,8 @@ def kite_acceleration(problem, x, v, out):
     n3 = x.shape[0] - 1
     fill_model_state(x, v, y)
     state_derivative(y, problem.inputs, problem.m, problem.w, yd)
-    out[:n3] = yd[n3:2 * n3]
+    for k in range(n3):
+        out[k] = yd[n3 + k]
     out[n3] = yd[2 * n3 + 1]
 
 
@@ -80,13 +82,20 @@ def kite_acceleration_jacobian(problem, x, v, jx, jv):
 
 @njit(cache=True)
 def linear_acceleration(problem, x, v, out):
-    out[:] = -(problem.stiffness @ x) - problem.damping @ v
+    k, c = problem.stiffness, problem.damping
+    for i in range(out.shape[0]):
+        acc = 0.0
+        for j in range(x.shape[0]):
+            acc -= k[i, j] * x[j] + c[i, j] * v[j]
+        out[i] = acc
 
 
 @njit(cache=True)
 def linear_acceleration_jacobian(problem, x, v, jx, jv):
-    jx[:, :] = -problem.stiffness
-    jv[:, :] = -problem.damping
+    for i in range(jx.shape[0]):
+        for j in range(jx.shape[1]):
+            jx[i, j] = -problem.stiffness[i, j]
+            jv[i, j] = -problem.damping[i, j]
 
 
 def acceleration(problem, x, v, out):
