@@ -76,18 +76,22 @@ def bounded(inputs: Inputs, limits: CommandLimits) -> tuple[Inputs, int]:
     """The command clamped to what the kite and the winch can do, and how many of its values
     were clamped. (A reel-in set point beyond the drive's range would collapse the machine's
     torque: field weakening lowers it as the square of the speed, and the tether would pay out.)"""
-    deflections = tuple(_clip(d, -limit, limit)
-                        for d, limit in zip(inputs.deflections, limits.deflection))
+    # (written out: this runs for every kite at every step, and generators over the three
+    # surfaces cost more than the rest of the step's Python)
+    a, e, r = inputs.aileron, inputs.elevator, inputs.rudder
+    limit_a, limit_e, limit_r = limits.deflection
+    aileron, elevator, rudder = (_clip(a, -limit_a, limit_a), _clip(e, -limit_e, limit_e),
+                                 _clip(r, -limit_r, limit_r))
     speed, force = inputs.winch_speed, inputs.winch_force
     if speed is not None:
         speed = _clip(speed, -limits.reel_in, limits.reel_out)
     if force is not None:
         force = _clip(force, 0.0, limits.max_force)
-    clamped = sum(a != b for a, b in zip(deflections, inputs.deflections))
-    clamped += (speed != inputs.winch_speed) + (force != inputs.winch_force)
+    clamped = ((aileron != a) + (elevator != e) + (rudder != r)
+               + (speed != inputs.winch_speed) + (force != inputs.winch_force))
     if not clamped:
         return inputs, 0
-    return replace(inputs, aileron=deflections[0], elevator=deflections[1], rudder=deflections[2],
+    return replace(inputs, aileron=aileron, elevator=elevator, rudder=rudder,
                    winch_speed=speed, winch_force=force), int(clamped)
 
 

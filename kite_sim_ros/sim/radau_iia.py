@@ -80,10 +80,11 @@ N_FLAGS = 6
 (C_STEPS, C_ACCEPTED, C_REJECTED, C_NEWTON_FAILURES, C_RHS, C_JACOBIANS, C_FACTORISATIONS,
  C_STATUS) = range(8)
 N_COUNTS = 8
-STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_FLOOR, STATUS_SINGULAR, STATUS_NO_CONVERGENCE = range(5)
+(STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_FLOOR, STATUS_SINGULAR, STATUS_NO_CONVERGENCE,
+ STATUS_NON_FINITE) = range(6)
 STATUS_MESSAGES = ("", "more than max_steps steps in one call", "step size fell below min_step",
                    "singular iteration matrix five times in a row",
-                   "Newton iteration failed at the fixed step")
+                   "Newton iteration failed at the fixed step", "non-finite state")
 
 
 class RadauMemory(NamedTuple):
@@ -449,6 +450,10 @@ def advance(problem, mem, t_end):
         if remaining <= 1e-12 * max(1.0, abs(t_end)):
             s[S_T] = t_end                       # exactly: the caller's clock
             s[S_H] = h if keep else h_new        # the next call starts as the next step would
+            for i in range(n):                   # (an accepted step's error is finite, but
+                if not math.isfinite(y[i]):      # not every non-finite state shows in it)
+                    count[C_STATUS] = STATUS_NON_FINITE
+                    return STATUS_NON_FINITE
             return STATUS_OK
         rhs(problem, y, mem.y0)
         count[C_RHS] += 1

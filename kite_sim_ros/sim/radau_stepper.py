@@ -47,12 +47,12 @@ class RadauStepper(Stepper):
         self.t, self.y = t0, np.array(y0, dtype=float)
 
     def _add_counters(self, stats: StepStatistics) -> None:
-        c = self.memory.count
-        stats.steps += int(c[radau.C_STEPS])
-        stats.residual_evaluations += int(c[radau.C_RHS])
-        stats.jacobians += int(c[radau.C_JACOBIANS])
-        stats.factorisations += int(c[radau.C_FACTORISATIONS])
-        stats.error_test_failures += int(c[radau.C_REJECTED])
+        c = self.memory.count.tolist()
+        stats.steps += c[radau.C_STEPS]
+        stats.residual_evaluations += c[radau.C_RHS]
+        stats.jacobians += c[radau.C_JACOBIANS]
+        stats.factorisations += c[radau.C_FACTORISATIONS]
+        stats.error_test_failures += c[radau.C_REJECTED]
 
     def _attempt(self, t_end: float, stats: StepStatistics) -> tuple[bool, str]:
         """One compiled call to reach t_end: (ok, why not)."""
@@ -63,7 +63,7 @@ class RadauStepper(Stepper):
         """The outcome of a call that returned `status` (a STATUS_* code), counted into stats;
         on success the stepper stands at t_end."""
         self._add_counters(stats)
-        ok = status == radau.STATUS_OK and bool(np.all(np.isfinite(self.memory.y)))
+        ok = status == radau.STATUS_OK
         if ok:
             self.t, self.y = t_end, to_model_layout(self.memory.y)
-        return ok, radau.STATUS_MESSAGES[status] or "non-finite state"
+        return ok, radau.STATUS_MESSAGES[status]
