@@ -42,6 +42,16 @@ def test_frame_and_rates_of_a_rigid_body_turning_at_a_known_rate():
         np.testing.assert_allclose(body_rates(positions, velocities, attitude), omega_body, atol=1e-12)
 
 
+def test_a_kite_facing_exactly_upwind_has_a_yaw_of_plus_pi_and_no_roll():
+    # the launch's attitude: nose to -x_W, right wing to +y_W (FRD y to starboard), belly down;
+    # its exact zeros must not turn into -0.0 and flip ψ and φ to -π
+    upwind = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
+    roll, pitch, yaw = tait_bryan_angles(upwind)
+    assert (roll, pitch, yaw) == (0.0, 0.0, np.pi)
+    # world-from-body: a half turn about y_W
+    np.testing.assert_array_equal(quaternion_wxyz(upwind), [0.0, 0.0, 1.0, 0.0])
+
+
 def test_the_quasi_steady_force_is_loyds_at_a_third_of_the_wind_and_nothing_reeling_in():
     import math
     from kite_sim_ros.model.observables import quasi_steady_tether_force

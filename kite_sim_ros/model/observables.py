@@ -9,70 +9,133 @@ import math
 import numpy as np
 from numba import njit
 
+from .kernel import kernel
+
 # world (wind frame: x downwind, y left, z up) from the north-east-down-like frame of the Euler
 # angles, whose north is downwind
 WORLD_FROM_NED = np.diag([1.0, -1.0, -1.0])
 
 
+@kernel
+def body_frame_into(kite_positions, frame):
+    """World-from-body rotation from the particles (eq 5.33-5.35), orthonormalised, into frame
+    (3, 3): e_x from m4 to m1, e_z normal to e_x and the m3→m2 span line, e_y = e_z × e_x."""
+    p = kite_positions
+    x0, x1, x2 = p[1, 0] - p[4, 0], p[1, 1] - p[4, 1], p[1, 2] - p[4, 2]
+    norm = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    x0, x1, x2 = x0 / norm, x1 / norm, x2 / norm
+    s0, s1, s2 = p[2, 0] - p[3, 0], p[2, 1] - p[3, 1], p[2, 2] - p[3, 2]
+    z0, z1, z2 = x1 * s2 - x2 * s1, x2 * s0 - x0 * s2, x0 * s1 - x1 * s0
+    norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    z0, z1, z2 = z0 / norm, z1 / norm, z2 / norm
+    frame[0, 0], frame[1, 0], frame[2, 0] = x0, x1, x2
+    frame[0, 1], frame[1, 1], frame[2, 1] = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
+    frame[0, 2], frame[1, 2], frame[2, 2] = z0, z1, z2
+
+
 @njit(cache=True)
 def orthonormal_body_frame(kite_positions: np.ndarray) -> np.ndarray:
-    """World-from-body rotation from the particles (eq 5.33-5.35), orthonormalised: e_x from m4
-    to m1, e_z normal to e_x and the m3→m2 span line, e_y = e_z × e_x."""
-    e_x = kite_positions[1] - kite_positions[4]
-    e_x = e_x / np.linalg.norm(e_x)
-    e_z = np.cross(e_x, kite_positions[2] - kite_positions[3])
-    e_z = e_z / np.linalg.norm(e_z)
+    """body_frame_into as a new (3, 3) array."""
     frame = np.empty((3, 3))
-    frame[:, 0] = e_x
-    frame[:, 1] = np.cross(e_z, e_x)
-    frame[:, 2] = e_z
+    body_frame_into(kite_positions, frame)
     return frame
+
+
+@kernel
+def quaternion_into(attitude, q):
+    """Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix into q (4,) (Shepperd's
+    method: from the largest of the trace and the diagonal, so no division by a small
+    number)."""
+    m = attitude
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    largest = max(trace, m[0, 0], m[1, 1], m[2, 2])
+    if largest == trace:
+        a, b, c, d = 1.0 + trace, m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]
+    elif largest == m[0, 0]:
+        a, b, c, d = (m[2, 1] - m[1, 2], 1.0 + 2.0 * m[0, 0] - trace, m[0, 1] + m[1, 0],
+                      m[0, 2] + m[2, 0])
+    elif largest == m[1, 1]:
+        a, b, c, d = (m[0, 2] - m[2, 0], m[0, 1] + m[1, 0], 1.0 + 2.0 * m[1, 1] - trace,
+                      m[1, 2] + m[2, 1])
+    else:
+        a, b, c, d = (m[1, 0] - m[0, 1], m[0, 2] + m[2, 0], m[1, 2] + m[2, 1],
+                      1.0 + 2.0 * m[2, 2] - trace)
+    norm = math.sqrt(a * a + b * b + c * c + d * d)
+    if a < 0.0:
+        norm = -norm
+    q[0], q[1], q[2], q[3] = a / norm, b / norm, c / norm, d / norm
 
 
 @njit(cache=True)
 def quaternion_wxyz(attitude: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (Shepperd's method: from the
-    largest of the trace and the diagonal, so no division by a small number)."""
+    """quaternion_into as a new (4,) array."""
+    q = np.empty(4)
+    quaternion_into(attitude, q)
+    return q
+
+
+@kernel
+def tait_bryan_into(attitude, angles):
+    """Roll φ, pitch θ, yaw ψ (rad, aircraft ZYX) of FRD relative to north-east-down, with north
+    = downwind x_W and down = -z_W, into angles (3,); a kite facing upwind has ψ = ±π."""
+    # NED from FRD = WORLD_FROM_NED @ attitude = R_z(ψ) R_y(θ) R_x(φ): rows 1 and 2 negated
     m = attitude
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    k = int(np.argmax(np.array([trace, m[0, 0], m[1, 1], m[2, 2]])))
-    if k == 0:
-        q = np.array([1.0 + trace, m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
-    elif k == 1:
-        q = np.array([m[2, 1] - m[1, 2], 1.0 + 2.0 * m[0, 0] - trace, m[0, 1] + m[1, 0],
-                      m[0, 2] + m[2, 0]])
-    elif k == 2:
-        q = np.array([m[0, 2] - m[2, 0], m[0, 1] + m[1, 0], 1.0 + 2.0 * m[1, 1] - trace,
-                      m[1, 2] + m[2, 1]])
-    else:
-        q = np.array([m[1, 0] - m[0, 1], m[0, 2] + m[2, 0], m[1, 2] + m[2, 1],
-                      1.0 + 2.0 * m[2, 2] - trace])
-    q /= np.linalg.norm(q)
-    return -q if q[0] < 0.0 else q
+    # (+ 0.0: an exact zero negated stays +0.0, as in the product, so that a kite facing
+    # exactly upwind has ψ = +π and not -π)
+    angles[0] = math.atan2(-m[2, 1] + 0.0, -m[2, 2] + 0.0)
+    angles[1] = math.asin(max(-1.0, min(1.0, m[2, 0])))
+    angles[2] = math.atan2(-m[1, 0] + 0.0, m[0, 0])
 
 
 @njit(cache=True)
 def tait_bryan_angles(attitude: np.ndarray) -> np.ndarray:
-    """Roll φ, pitch θ, yaw ψ (rad, aircraft ZYX) of FRD relative to north-east-down, with north
-    = downwind x_W and down = -z_W; a kite facing upwind has ψ = ±π."""
-    m = WORLD_FROM_NED @ attitude           # NED from FRD = R_z(ψ) R_y(θ) R_x(φ)
-    pitch = math.asin(max(-1.0, min(1.0, -m[2, 0])))
-    return np.array([math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0])])
+    """tait_bryan_into as a new (3,) array."""
+    angles = np.empty(3)
+    tait_bryan_into(attitude, angles)
+    return angles
+
+
+@kernel
+def body_rates_into(kite_positions, kite_velocities, attitude, rates):
+    """p, q, r (rad/s, FRD) into rates (3,): the ω fitting v_i - v_0 = ω × (p_i - p_0) in least
+    squares, from its normal equations Σ(|r_i|² I - r_i r_iᵀ) ω = Σ r_i × (v_i - v_0), whose
+    matrix (the particles' inertia tensor about m0 per unit mass) is symmetric positive
+    definite: solved by its adjugate."""
+    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
+    b0 = b1 = b2 = 0.0
+    p, v = kite_positions, kite_velocities
+    for i in range(1, p.shape[0]):
+        r0, r1, r2 = p[i, 0] - p[0, 0], p[i, 1] - p[0, 1], p[i, 2] - p[0, 2]
+        u0, u1, u2 = v[i, 0] - v[0, 0], v[i, 1] - v[0, 1], v[i, 2] - v[0, 2]
+        rr = r0 * r0 + r1 * r1 + r2 * r2
+        a00 += rr - r0 * r0
+        a11 += rr - r1 * r1
+        a22 += rr - r2 * r2
+        a01 -= r0 * r1
+        a02 -= r0 * r2
+        a12 -= r1 * r2
+        b0 += r1 * u2 - r2 * u1
+        b1 += r2 * u0 - r0 * u2
+        b2 += r0 * u1 - r1 * u0
+    c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
+    c11, c12, c22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    w0 = (c00 * b0 + c01 * b1 + c02 * b2) / det
+    w1 = (c01 * b0 + c11 * b1 + c12 * b2) / det
+    w2 = (c02 * b0 + c12 * b1 + c22 * b2) / det
+    for c in range(3):                     # attitude.T @ ω
+        rates[c] = attitude[0, c] * w0 + attitude[1, c] * w1 + attitude[2, c] * w2
 
 
 @njit(cache=True)
 def body_rates(kite_positions, kite_velocities, attitude) -> np.ndarray:
-    """p, q, r (rad/s, FRD): the ω fitting v_i - v_0 = ω × (p_i - p_0) in least squares, from its
-    normal equations Σ(|r_i|² I - r_i r_iᵀ) ω = Σ r_i × (v_i - v_0)."""
-    normal, right = np.zeros((3, 3)), np.zeros(3)
-    for i in range(1, kite_positions.shape[0]):
-        r = kite_positions[i] - kite_positions[0]
-        normal += (r @ r) * np.eye(3) - np.outer(r, r)
-        right += np.cross(r, kite_velocities[i] - kite_velocities[0])
-    return attitude.T @ np.linalg.solve(normal, right)
+    """body_rates_into as a new (3,) array."""
+    rates = np.empty(3)
+    body_rates_into(kite_positions, kite_velocities, attitude, rates)
+    return rates
 
 
-@njit(cache=True)
+@kernel
 def air_relative_angles(apparent_wind, attitude):
     """Airspeed, α = atan2(w, u) and β = asin(v / V) of the air-relative velocity -v_a in FRD."""
     u = -(attitude[0, 0] * apparent_wind[0] + attitude[1, 0] * apparent_wind[1]
@@ -96,7 +159,7 @@ def air_velocity_body(airspeed, alpha, beta) -> np.ndarray:
                      airspeed * np.sin(alpha) * np.cos(beta)], axis=-1)
 
 
-@njit(cache=True)
+@kernel
 def lift_and_drag(force, apparent_wind):
     """The aerodynamic force split into drag along v_a and lift across it (magnitudes)."""
     speed = math.sqrt(apparent_wind[0] ** 2 + apparent_wind[1] ** 2 + apparent_wind[2] ** 2)
@@ -140,7 +203,7 @@ def power_harvesting_factor(power, rho, wind_speed, wing_area):
     return power / flux if flux > 0.0 else 0.0
 
 
-@njit(cache=True)
+@kernel
 def wind_window_position(position):
     """Elevation and azimuth (> 0 towards +y_W, left looking downwind) of a point, and the
     distance from the ground station."""
@@ -161,26 +224,32 @@ def wind_cosine(elevation, azimuth):
     return np.cos(elevation) * np.cos(azimuth)
 
 
+@kernel
+def sphere_axis_tuples(elevation: float, azimuth: float):
+    """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a
+    point of the wind-window sphere, as tuples."""
+    ce, se, ca, sa = math.cos(elevation), math.sin(elevation), math.cos(azimuth), math.sin(azimuth)
+    return (ce * ca, ce * sa, se), (-se * ca, -se * sa, ce), (-sa, ca, 0.0)
+
+
 @njit(cache=True)
 def sphere_axes(elevation: float, azimuth: float):
-    """e_r (out along the tether), e_up (towards the zenith) and e_az (towards +azimuth) at a
-    point of the wind-window sphere."""
-    ce, se, ca, sa = math.cos(elevation), math.sin(elevation), math.cos(azimuth), math.sin(azimuth)
-    return (np.array([ce * ca, ce * sa, se]), np.array([-se * ca, -se * sa, ce]),
-            np.array([-sa, ca, 0.0]))
+    """sphere_axis_tuples as three (3,) arrays."""
+    e_r, e_up, e_az = sphere_axis_tuples(elevation, azimuth)
+    return np.array(e_r), np.array(e_up), np.array(e_az)
 
 
-@njit(cache=True)
+@kernel
 def course_angle(position, velocity):
     """Direction of flight on the wind-window sphere: 0 straight up towards the zenith, π/2
     towards increasing azimuth (left looking downwind)."""
     elevation, azimuth, _ = wind_window_position(position)
-    _, e_up, e_az = sphere_axes(elevation, azimuth)
+    _, e_up, e_az = sphere_axis_tuples(elevation, azimuth)
     return math.atan2(velocity[0] * e_az[0] + velocity[1] * e_az[1] + velocity[2] * e_az[2],
                       velocity[0] * e_up[0] + velocity[1] * e_up[1] + velocity[2] * e_up[2])
 
 
-@njit(cache=True)
+@kernel
 def bank_angle(position, attitude):
     """Roll of the wings out of the sphere's tangent plane at `position`, > 0 right wing towards
     the ground station: a positive bank tilts the lift to the right and turns the course up."""
@@ -190,7 +259,7 @@ def bank_angle(position, attitude):
     return math.asin(max(-1.0, min(1.0, -along)))
 
 
-@njit(cache=True)
+@kernel
 def body_mass_properties(masses, kite_positions, attitude, out):
     """The kite particles' mass, inertia entries (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) and cg (3) in the
     (orthonormalised) body frame about m0, into out (10,): eq 5.3 of the particles where the

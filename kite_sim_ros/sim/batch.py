@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit, typed
 
 from ..control.commands import Inputs
+from ..model.kernel import kernel
 from . import radau_iia as radau
 from .initial_state import InitialState
 from .observation import COLUMN, FORCE_GROUND, STATE, VALUES, Observation, kite_values
@@ -32,24 +33,24 @@ from .solvers import StepStatistics
 __all__ = ["STATE", "VALUES", "BatchSimulator", "KitesView"]
 
 
-@njit(cache=True)
-def observe_kite(problem, memory, row):
+@kernel
+def observe_kite(problem, memory, row, attitude):
     """The VALUES of a kite from its solver state (memory.y) into row: the Observation's own
-    (kite_values)."""
+    (kite_values); attitude (3, 3) is scratch."""
     y, n2 = problem.y, memory.y.shape[0] // 2
     fill_model_state(memory.y[:n2], memory.y[n2:], y)
-    kite_values(y, problem.inputs, problem.m, problem.w, row)
+    kite_values(y, problem.inputs, problem.m, problem.w, row, attitude)
 
 
 @njit(cache=True)
-def observe_listed(problems, memories, k, row):
+def observe_listed(problems, memories, k, row, attitude):
     """observe_kite of kite k of the typed lists (from Python: an item taken out of a typed list
     there would be converted to Python objects, a millisecond)."""
-    observe_kite(problems[k], memories[k], row)
+    observe_kite(problems[k], memories[k], row, attitude)
 
 
 @njit(cache=True, nogil=True)
-def step_kites(problems, memories, active, t_end, status, rows, first, stop):
+def step_kites(problems, memories, active, t_end, status, rows, attitudes, first, stop):
     """radau_iia.advance of every active kite k of first..stop-1 to t_end[k], its VALUES row
     where it succeeded; problems and memories are typed lists of one problem type. Without the
     GIL, so that threads step their shares of a batch at once."""
@@ -57,7 +58,7 @@ def step_kites(problems, memories, active, t_end, status, rows, first, stop):
         if active[k]:
             status[k] = radau.advance(problems[k], memories[k], t_end[k])
             if status[k] == radau.STATUS_OK:
-                observe_kite(problems[k], memories[k], rows[k])
+                observe_kite(problems[k], memories[k], rows[k], attitudes[k])
 
 
 class BatchSimulator:
@@ -83,6 +84,7 @@ class BatchSimulator:
         self._active = np.zeros(n, np.bool_)
         self._t_end = np.zeros(n)
         self.state = np.zeros((n, len(VALUES)))      # the kites' VALUES rows after each step
+        self._attitudes = np.zeros((n, 3, 3))         # the observation's scratch, per kite
         self._problems, self._memories = typed.List(), typed.List()
         self._held: list = []                      # the Python objects the typed lists hold
         for k, sim in enumerate(self.simulators):
@@ -113,7 +115,7 @@ class BatchSimulator:
 
     def _observe(self, k: int) -> None:
         self._refresh(k)
-        observe_listed(self._problems, self._memories, k, self.state[k])
+        observe_listed(self._problems, self._memories, k, self.state[k], self._attitudes[k])
 
     def _refresh(self, k: int) -> None:
         """The typed lists' entries of kite k, after its stepper restarted (a new memory) or its
@@ -145,7 +147,7 @@ class BatchSimulator:
             self._t_end[k] = sim.time + dt
             self._refresh(k)
         args = (self._problems, self._memories, self._active, self._t_end, self._status,
-                self.state)
+                self.state, self._attitudes)
         if self._pool is None:
             step_kites(*args, 0, len(sims))
         else:

@@ -3,7 +3,6 @@ matrices of the size of the velocity block (tens of unknowns): a hand loop in nu
 call into LAPACK at this size and allocates nothing."""
 from __future__ import annotations
 
-
 from ..model.kernel import kernel
 
 

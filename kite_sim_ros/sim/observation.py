@@ -4,12 +4,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from ..model import observables as obs
 from ..model.atmosphere import air_density
 from ..model.dynamics import (DIAG_GROUND_FORCE, DIAG_KITE_TETHER_FORCE, DIAG_ON_GROUND, N_KITE,
                               apparent_wind, kite_air_force_total, particle_forces, wind_vector)
+from ..model.kernel import kernel
 from .solvers import StepStatistics
 
 # The Observation's scalars and short vectors, computed in one compiled call from the state
@@ -33,11 +33,11 @@ COLUMN = {name: k for k, name in enumerate(VALUES)}
     "aero_x", "lift", "drag", "air_density", "particles_on_ground", "mass", "cg_x"))
 
 
-@njit(cache=True)
-def kite_values(y, inputs, m, w, row):
-    """The VALUES of the state y (the model's layout) into row, the workspace w left with the
-    step's forces, surfaces and diagnostics (particle_forces); returns the attitude
-    (world-from-body)."""
+@kernel
+def kite_values(y, inputs, m, w, row, attitude):
+    """The VALUES of the state y (the model's layout) into row and the attitude
+    (world-from-body) into attitude (3, 3), the workspace w left with the step's forces,
+    surfaces and diagnostics (particle_forces). Allocates nothing (a kernel)."""
     if row.shape[0] != N_VALUES:         # compiled code does not check its indices
         raise ValueError("kite_values: the row must have len(VALUES) entries")
     n_p = w.masses.shape[0]
@@ -46,14 +46,15 @@ def kite_values(y, inputs, m, w, row):
     particle_forces(y, inputs, m, w)
     kite_p = y[3 * ko:3 * n_p].reshape((N_KITE, 3))
     kite_v = y[3 * (n_p + ko):6 * n_p].reshape((N_KITE, 3))
-    attitude = obs.orthonormal_body_frame(kite_p)
-    row[X:X + 3] = kite_p[0]
-    row[VX:VX + 3] = kite_v[0]
-    row[QW:QW + 4] = obs.quaternion_wxyz(attitude)
-    row[ROLL:ROLL + 3] = obs.tait_bryan_angles(attitude)
-    row[P:P + 3] = obs.body_rates(kite_p, kite_v, attitude)
+    obs.body_frame_into(kite_p, attitude)
+    for c in range(3):
+        row[X + c] = kite_p[0, c]
+        row[VX + c] = kite_v[0, c]
+    obs.quaternion_into(attitude, row[QW:QW + 4])
+    obs.tait_bryan_into(attitude, row[ROLL:ROLL + 3])
+    obs.body_rates_into(kite_p, kite_v, attitude, row[P:P + 3])
     wind_vector(kite_p[0, 2], m.wind, row[WIND:WIND + 3])
-    apparent = np.empty(3)
+    apparent = w.buf                     # the force loops' scratch, free again
     apparent_wind(kite_p[0], kite_v[0], m.wind, apparent)
     row[AIRSPEED], row[AIRSPEED + 1], row[AIRSPEED + 2] = obs.air_relative_angles(apparent,
                                                                                  attitude)
@@ -68,7 +69,6 @@ def kite_values(y, inputs, m, w, row):
     row[RHO] = air_density(kite_p[0, 2], m.rho_0)
     row[ON_GROUND] = w.diag[DIAG_ON_GROUND]
     obs.body_mass_properties(m.kite_masses, kite_p, attitude, row[MASS:CG + 3])
-    return attitude
 
 
 @dataclass

@@ -67,6 +67,7 @@ class Simulator:
         self.n_particles = moving_particles(self.n_segments)
         self._report = make_workspace(self.n_segments)
         self._values = np.zeros(len(VALUES))          # the observation's compiled values
+        self._attitude = np.zeros((3, 3))
         self._inputs = np.zeros(N_INPUTS)
         self._kite_values = CompiledCall(kite_values)    # through its entry (sim/compiled.py)
         # the model as every solver takes it: constants, this step's inputs, workspaces
@@ -295,9 +296,9 @@ class Simulator:
                  touchdown: bool) -> Observation:
         n_p, ko = self.n_particles, self.n_particles - N_KITE
         w = self._report
-        attitude = self._kite_values(y, self._inputs, self.model, w, self._values)
+        self._kite_values(y, self._inputs, self.model, w, self._values, self._attitude)
         # the Observation's arrays are views of one copy of the state and one of the values
-        state, row = y[:6 * n_p].copy(), self._values.copy()
+        state, row, attitude = y[:6 * n_p].copy(), self._values.copy(), self._attitude.copy()
         pos, vel = state[:3 * n_p].reshape(n_p, 3), state[3 * n_p:].reshape(n_p, 3)
         kite_p, kite_v = pos[ko:], vel[ko:]
         v = row.tolist()
