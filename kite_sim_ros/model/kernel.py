@@ -18,9 +18,9 @@ kernels and ordinary compiled functions call each other freely. Functions declar
 (requirements/lock.txt), and one that dropped the option would refuse it ("Unrecognized
 options") at a kernel's first compile, not ignore it.
 
-Compiled as kernels, the thesis AP2's residual (6 segments) takes 1.3 µs instead of 2.4, its Jacobian
-10.5 instead of 16, and a solver step of thesis case 1 43 instead of 63, with bit-identical
-flights (scripts/benchmark.py solvers).
+Compiled as kernels, the thesis AP2's residual (6 segments) takes 1.3 µs instead of 2.4,
+its Jacobian 10.5 instead of 16, and a solver step of thesis case 1 43 instead of 63, with
+bit-identical flights (scripts/benchmark.py solvers).
 """
 from __future__ import annotations
 
