@@ -14,7 +14,8 @@ MIN_FUSELAGE_REYNOLDS = 1e5    # the turbulent skin-friction law below is meanin
 
 
 @kernel
-def _unit(x, y, z):
+def unit_vector(x, y, z):
+    """(x, y, z) / |(x, y, z)|, as a tuple."""
     n = math.sqrt(x * x + y * y + z * z)
     return x / n, y / n, z / n
 
@@ -23,9 +24,9 @@ def _unit(x, y, z):
 def body_axes(p1, p2, p3, p4, e_x, e_y, e_z):
     """Unit vectors of F_B from the particles (eq 5.33-5.35): e_x = unit(p1 - p4),
     e_y = unit(p2 - p3), e_z = unit(e_x × e_y)."""
-    e_x[0], e_x[1], e_x[2] = _unit(p1[0] - p4[0], p1[1] - p4[1], p1[2] - p4[2])
-    e_y[0], e_y[1], e_y[2] = _unit(p2[0] - p3[0], p2[1] - p3[1], p2[2] - p3[2])
-    e_z[0], e_z[1], e_z[2] = _unit(e_x[1] * e_y[2] - e_x[2] * e_y[1],
+    e_x[0], e_x[1], e_x[2] = unit_vector(p1[0] - p4[0], p1[1] - p4[1], p1[2] - p4[2])
+    e_y[0], e_y[1], e_y[2] = unit_vector(p2[0] - p3[0], p2[1] - p3[1], p2[2] - p3[2])
+    e_z[0], e_z[1], e_z[2] = unit_vector(e_x[1] * e_y[2] - e_x[2] * e_y[1],
                                    e_x[2] * e_y[0] - e_x[0] * e_y[2],
                                    e_x[0] * e_y[1] - e_x[1] * e_y[0])
 

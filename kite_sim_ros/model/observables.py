@@ -9,6 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .aero_forces import unit_vector
 from .kernel import kernel
 
 # world (wind frame: x downwind, y left, z up) from the north-east-down-like frame of the Euler
@@ -21,13 +22,9 @@ def body_frame_into(kite_positions, frame):
     """World-from-body rotation from the particles (eq 5.33-5.35), orthonormalised, into frame
     (3, 3): e_x from m4 to m1, e_z normal to e_x and the m3→m2 span line, e_y = e_z × e_x."""
     p = kite_positions
-    x0, x1, x2 = p[1, 0] - p[4, 0], p[1, 1] - p[4, 1], p[1, 2] - p[4, 2]
-    norm = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
-    x0, x1, x2 = x0 / norm, x1 / norm, x2 / norm
+    x0, x1, x2 = unit_vector(p[1, 0] - p[4, 0], p[1, 1] - p[4, 1], p[1, 2] - p[4, 2])
     s0, s1, s2 = p[2, 0] - p[3, 0], p[2, 1] - p[3, 1], p[2, 2] - p[3, 2]
-    z0, z1, z2 = x1 * s2 - x2 * s1, x2 * s0 - x0 * s2, x0 * s1 - x1 * s0
-    norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
-    z0, z1, z2 = z0 / norm, z1 / norm, z2 / norm
+    z0, z1, z2 = unit_vector(x1 * s2 - x2 * s1, x2 * s0 - x0 * s2, x0 * s1 - x1 * s0)
     frame[0, 0], frame[1, 0], frame[2, 0] = x0, x1, x2
     frame[0, 1], frame[1, 1], frame[2, 1] = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
     frame[0, 2], frame[1, 2], frame[2, 2] = z0, z1, z2
