@@ -50,7 +50,6 @@ def test_the_encoder_writes_mcap_ros2s_bytes_for_every_topic():
         assert cdr_encoder(name)(message) == bytes(reference), topic
 
 
-
 def test_every_topics_bytes_decode_in_rclpy_to_the_message_the_node_would_build():
     """The live node publishes the encoder's bytes as they are (publish_raw): what an rclpy
     subscriber decodes from them (rmw's own deserializer) is the ROS message of the same plain
@@ -98,6 +97,7 @@ def test_a_bag_from_the_nodes_bytes_is_the_bag_from_the_observations_also_across
                     for _, channel, message in make_reader(f).iter_messages(log_time_order=False)]
     assert records(tmp_path / "given") == records(tmp_path / "plain")
     assert len(records(tmp_path / "plain")) == 10 * len(TOPIC_TYPES) + len(STATIC_TOPIC_TYPES)
+
 
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory):
