@@ -158,11 +158,13 @@ def _jacobian_and_factorisation_ms(segments: int, repeat: int = 50):
     from numba import njit
 
     from kite_sim_ros.sim import radau_iia as radau
+    from kite_sim_ros.sim.profile_lu import find_profile
     from kite_sim_ros.sim.second_order import acceleration_jacobian
 
     @njit
-    def jacobian(problem, x, v, jx, jv):
+    def jacobian(problem, x, v, jx, jv, profile):
         acceleration_jacobian(problem, x, v, jx, jv)
+        find_profile(jx, jv, profile)
 
     sim = Simulator(KITE, environment=Environment(v_ref=35.0),
                     tether=TetherParameters(segments=segments))
@@ -171,7 +173,8 @@ def _jacobian_and_factorisation_ms(segments: int, repeat: int = 50):
     memory, problem = sim.stepper.memory, sim.stepper.problem
     n2 = memory.y.shape[0] // 2
     x, v = memory.y[:n2].copy(), memory.y[n2:].copy()
-    timing = _time_compiled(lambda: jacobian(problem, x, v, memory.jx, memory.jv), repeat)
+    timing = _time_compiled(lambda: jacobian(problem, x, v, memory.jx, memory.jv, memory.profile),
+                            repeat)
     h = memory.s[radau.S_HFACT]
     factor = _time_compiled(lambda: radau.factorise(memory, h), repeat)
     return timing * 1000.0, factor * 1000.0

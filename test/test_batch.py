@@ -1,6 +1,6 @@
 """The batch stepper (sim/batch.py) flies every kite exactly as that kite flies alone: the same
 compiled solver on the same numbers, so the comparison is to the bit, not to a tolerance (no
-threaded BLAS: numba's own LU, sim/dense_lu.py). Failure recovery, crashes and the force mode
+threaded BLAS: numba's own LU, sim/profile_lu.py). Failure recovery, crashes and the force mode
 go through each kite's own Simulator, and are checked the same way."""
 import math
 

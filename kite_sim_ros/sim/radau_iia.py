@@ -7,7 +7,8 @@ It follows Hairer's RADAU5 (Hairer & Wanner, Solving Ordinary Differential Equat
   T⁻¹A⁻¹T = diag(γ̂, [[α̂, -β̂], [β̂, α̂]]): one real and one complex linear system per iteration
   (IV.8.15-8.16); each is (λ/h·I - J) with J = [[0, I], [∂a/∂x, ∂a/∂v]], which the second-order
   structure reduces to (λ/h·I - ∂a/∂v - (h/λ)∂a/∂x) of the size of v (RADAU5's M1 option),
-  factored by LU (sim/dense_lu.py), the complex one in complex arithmetic;
+  factored by LU within the matrix's profile (sim/profile_lu.py), the complex one in complex
+  arithmetic;
 - Newton stops on the contraction rate Θ (IV.8.10-8.12): converged when Θ/(1-Θ)·|ΔW| ≤ fnewt,
   fnewt = max(10 uround/rtol, min(0.03, rtol^½)); divergence (Θ ≥ 0.99) or too slow a rate
   halves or cuts the step; at most nit = 7 iterations;
@@ -41,7 +42,7 @@ import numpy as np
 from numba import njit
 
 from ..model.kernel import kernel
-from .dense_lu import lu_factor, lu_solve
+from .profile_lu import find_profile, lu_factor, lu_solve, row_dot
 from .second_order import acceleration, acceleration_jacobian
 
 # Radau IIA (3 stages): nodes, the transformation T and T⁻¹ of A⁻¹ and its eigenvalues
@@ -103,6 +104,9 @@ class RadauMemory(NamedTuple):
     e2: np.ndarray          # (n2, n2) complex LU of the same with α̂ + iβ̂
     ip1: np.ndarray
     ip2: np.ndarray
+    profile: np.ndarray     # (3, n2) where the Jacobian's v block is not zero (profile_lu.py)
+    profile1: np.ndarray    # (3, n2) the same of e1's and e2's factors
+    profile2: np.ndarray
     cx: np.ndarray          # (n2,) complex scratch
     cv: np.ndarray          # (n2,) complex scratch
     s: np.ndarray           # scalars S_*
@@ -124,7 +128,9 @@ def make_memory(y0, atol, rtol, h0, thet=0.09, fac1=0.15, fac2=10.0, quot1=0.99,
         work=np.zeros((2, n)), scal=np.zeros(n), atol=np.asarray(atol, float) * rtol_t / rtol,
         jx=np.zeros((n2, n2)), jv=np.zeros((n2, n2)), e1=np.zeros((n2, n2)),
         e2=np.zeros((n2, n2), dtype=np.complex128), ip1=np.zeros(n2, np.int64),
-        ip2=np.zeros(n2, np.int64), cx=np.zeros(n2, np.complex128),
+        ip2=np.zeros(n2, np.int64), profile=np.zeros((3, n2), np.int64),
+        profile1=np.zeros((3, n2), np.int64), profile2=np.zeros((3, n2), np.int64),
+        cx=np.zeros(n2, np.complex128),
         cv=np.zeros(n2, np.complex128), s=np.zeros(N_SCALARS), flags=np.zeros(N_FLAGS, np.int64),
         count=np.zeros(N_COUNTS, np.int64))
     s = mem.s
@@ -169,7 +175,11 @@ def factorise(mem, h):
         e1[i, i] += fac1
         e2[i, i] += gamma
     mem.s[S_HFACT] = h
-    return lu_factor(e1, mem.ip1) and lu_factor(e2, mem.ip2)
+    profile, profile1, profile2 = mem.profile, mem.profile1, mem.profile2
+    for r in range(3):
+        for i in range(n2):
+            profile1[r, i] = profile2[r, i] = profile[r, i]
+    return lu_factor(e1, mem.ip1, profile1) and lu_factor(e2, mem.ip2, profile2)
 
 
 @njit(cache=True, inline='always')
@@ -179,11 +189,8 @@ def solve_real(mem, r):
     fac1 = U1 / mem.s[S_HFACT]
     jx = mem.jx
     for i in range(n2):
-        acc = 0.0
-        for j in range(n2):
-            acc += jx[i, j] * r[j]
-        r[n2 + i] += acc / fac1
-    lu_solve(mem.e1, mem.ip1, r[n2:])
+        r[n2 + i] += row_dot(jx, mem.profile, i, r, 0.0) / fac1
+    lu_solve(mem.e1, mem.ip1, mem.profile1, r[n2:])
     for i in range(n2):
         r[i] = (r[i] + r[n2 + i]) / fac1
 
@@ -197,11 +204,8 @@ def solve_complex(mem, re, im):
     for i in range(n2):
         cx[i] = complex(re[i], im[i]) / gamma
     for i in range(n2):
-        acc = 0.0j
-        for j in range(n2):
-            acc += jx[i, j] * cx[j]
-        cv[i] = complex(re[n2 + i], im[n2 + i]) + acc
-    lu_solve(mem.e2, mem.ip2, cv)
+        cv[i] = complex(re[n2 + i], im[n2 + i]) + row_dot(jx, mem.profile, i, cx, 0.0j)
+    lu_solve(mem.e2, mem.ip2, mem.profile2, cv)
     for i in range(n2):
         x = cx[i] + cv[i] / gamma
         re[i], im[i] = x.real, x.imag
@@ -375,6 +379,7 @@ def advance(problem, mem, t_end):
     while True:
         if need_jacobian:
             acceleration_jacobian(problem, y[:n // 2], y[n // 2:], mem.jx, mem.jv)
+            find_profile(mem.jx, mem.jv, mem.profile)
             count[C_JACOBIANS] += 1
             flags[F_HAVE_JACOBIAN] = 1
             jacobian_fresh, need_jacobian, need_lu = True, False, True
