@@ -9,6 +9,8 @@ its type at compile time, so the solver is compiled (and cached) once per proble
 """
 from __future__ import annotations
 
+import functools
+
 from typing import NamedTuple
 
 import numpy as np
@@ -46,9 +48,17 @@ def to_solver_layout(y: np.ndarray) -> np.ndarray:
 
 
 def to_model_layout(x: np.ndarray) -> np.ndarray:
-    """The inverse of to_solver_layout."""
-    n3 = (x.shape[0] - 2) // 2
-    return np.concatenate([x[:n3], x[n3 + 1:2 * n3 + 1], x[n3:n3 + 1], x[-1:]])
+    """The inverse of to_solver_layout (a new array)."""
+    return x[_model_order(x.shape[0])]
+
+
+@functools.lru_cache(maxsize=None)
+def _model_order(n: int) -> np.ndarray:
+    """Where each entry of the model's layout is in the solver's (one gather per step instead of
+    a concatenation of four slices, half the time)."""
+    order = to_solver_layout(np.arange(n)).argsort()
+    order.flags.writeable = False           # shared by every caller
+    return order
 
 
 @njit(cache=True, inline='always')

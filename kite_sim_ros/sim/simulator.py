@@ -13,11 +13,11 @@ from ..control.winch_force import ForceToSpeedPI
 from ..io.kite_files import load_kite
 from ..io.schema import ConfigError
 from ..model import observables as obs
-from ..model.actuator import actuator_step
+from ..model.actuator import actuators_step
 from ..model.atmosphere import Z_FLOOR, Environment, wind_factor
 from ..model.dynamics import (IN_AILERON, IN_BRAKE, IN_FORCE, IN_RUDDER, IN_V_SET, N_INPUTS,
-                              N_KITE, SURF_ALPHA, SURF_CD, SURF_CL, SURF_CM, SURF_SPEED,
-                              make_workspace, moving_particles, wind_velocity)
+                              N_KITE, N_SURFACE_DIAG, SURF_ALPHA, SURF_CD, SURF_CL, SURF_CM,
+                              SURF_SPEED, make_workspace, moving_particles, wind_velocity)
 from ..model.geometry import planform_area
 from ..model.ground import GroundContact
 from ..model.kite import KiteDefinition
@@ -37,8 +37,8 @@ from .solvers import SolverSettings, StepStatistics, make_stepper
 from .trim import glide_trim
 
 PARTICLE_NAMES = ("m0", "m1", "m2", "m3", "m4", "m5")
-# a surface's diagnostics (model/dynamics.py) in SurfaceState's order
-SURFACE_COLUMNS = [SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED]
+# a surface's diagnostics (model/dynamics.py) are SurfaceState's fields in its order
+assert (SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED) == tuple(range(N_SURFACE_DIAG))
 
 
 class Simulator:
@@ -78,6 +78,8 @@ class Simulator:
         self.limits = np.array(self.command_limits.deflection)
         self.rate_limits = np.radians([c.rate_limit_deg_s for c in controls])
         self.time_constants = np.array([c.time_constant for c in controls])
+        # as floats for each step's actuator_step (model/actuator.py)
+        self._actuators = (tuple(self.rate_limits.tolist()), tuple(self.time_constants.tolist()))
         self.reset()
 
     def reset(self, initial: InitialState | None = None) -> Observation:
@@ -122,17 +124,17 @@ class Simulator:
         next step's command moves them through the actuator model from there. A reset starts
         them at the first command; a replay starts them where the commands before its start
         left them (validation/replay.py)."""
-        self._deflections = np.clip(np.asarray(deflections, float), -self.limits, self.limits)
+        self._deflections = np.clip(np.asarray(deflections, float), -self.limits,
+                                    self.limits).tolist()
 
     def actuator_response(self, commands, dt) -> np.ndarray:
         """The actual deflections (3,) after the commands (k, 3), held dt[j] each, starting at
         the first (what the actuators show at the end of a command history)."""
-        commands = np.asarray(commands, float)
+        commands = np.asarray(commands, float).tolist()
         deflections = commands[0]
         for command, step in zip(commands[1:], dt):
-            deflections = actuator_step(deflections, command, step, self.rate_limits,
-                                        self.time_constants)
-        return deflections
+            deflections = actuators_step(deflections, command, float(step), *self._actuators)
+        return np.array(deflections)
 
     def settle_structure(self) -> Observation:
         """The kite's particles moved to the shape the state's loads give them under the
@@ -203,12 +205,12 @@ class Simulator:
 
     def _apply(self, inputs: Inputs, dt: float) -> int:
         inputs, clamped = bounded(inputs, self.command_limits)
-        commanded = np.array(inputs.deflections)
+        commanded = inputs.deflections
         if self._deflections is None:
-            self._deflections = commanded
+            self._deflections = list(commanded)
         else:
-            self._deflections = actuator_step(self._deflections, commanded, dt, self.rate_limits,
-                                              self.time_constants)
+            self._deflections = actuators_step(self._deflections, commanded, dt,
+                                               *self._actuators)
         self._inputs[IN_AILERON:IN_RUDDER + 1] = self._deflections
         if self.tether is not None:
             self._v_set = self._winch_set_speed(inputs, dt)
@@ -329,8 +331,7 @@ class Simulator:
             lift=lift, drag=drag, lift_coefficient=cl, drag_coefficient=cd,
             lift_to_drag=lift / drag if drag > 0 else 0.0,
             lift_to_drag_with_tether=cl / (cd + cd_t) if cd + cd_t > 0 else 0.0,
-            surfaces=[SurfaceState(*values) for values in
-                      w.surfaces[:, SURFACE_COLUMNS].tolist()],
+            surfaces=[SurfaceState(*values) for values in w.surfaces.tolist()],
             deflections=self._inputs[IN_AILERON:IN_RUDDER + 1].copy(),
             tether_force_ground=f_ground, tether_force_kite=v[FORCE_KITE],
             tether_length=tether_length, reel_out_speed=v_ro, winch_set_speed=self._v_set,
