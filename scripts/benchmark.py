@@ -70,6 +70,9 @@ FLIGHTS = (("case 1", lambda t: Inputs()), ("manoeuvre", _manoeuvre))
 # the manoeuvre's reversals put it into the ground within 8.5 s
 KITE = "ap2_thesis"
 TIGHT = dict(rtol=1e-8, atol_position=1e-8, atol_velocity=1e-8)
+# the flights start from rest: by 20 s the launch's transient is over (case 1 flies steadily;
+# at 5-10 s a step still costs 40 % more than at 40-60 s)
+STEADY_FROM = 20.0
 WING_TIP = 2          # m2, the right wing's particle
 
 
@@ -109,13 +112,14 @@ def bench_solvers(repeat: int, seconds: float = 60.0, dt: float = 0.02) -> None:
                                   f" ({f})" for f, _ in FLIGHTS))
     header = (f"{'solver':<11}{'flight':<11}{'mean ms':>8}{'p95 ms':>8}{'max ms':>8}{'RTF':>7}"
               f"{'x DAE':>7}{'res/st':>7}{'jac/st':>7}{'LU/st':>7}{'steps':>7}{'retry':>6}"
-              f"{'fail':>5}{'cg mm':>9}{'tip mm':>9}{'RTF sim':>8}")
+              f"{'fail':>5}{'cg mm':>9}{'tip mm':>9}{'RTF sim':>8}{'ms/sim s':>9}{f'RTF {STEADY_FROM:g}-{seconds:g}':>10}")
     print(header)
     dae_mean = {}
     for name in sorted(SOLVERS, key=lambda n: n != "radau5dae"):
         for flight, command in FLIGHTS:
             run = _fly(SolverSettings(name=name), command, seconds, dt)
             walls = run[:, 0] * 1000.0
+            settled = walls[int(round(STEADY_FROM / dt)):]      # the launch's transient over
             if name == "radau5dae":
                 dae_mean[flight] = walls.mean()
             reference = references[flight]
@@ -125,12 +129,15 @@ def bench_solvers(repeat: int, seconds: float = 60.0, dt: float = 0.02) -> None:
                   f"{run[:, 3].mean():>7.2f}{run[:, 4].mean():>7.2f}{run[:, 5].mean():>7.2f}"
                   f"{int(run[:, 6].sum()):>6d}{int(run[:, 7].sum()):>5d}"
                   f"{_deviation(run, reference, cg):>9.2f}{_deviation(run, reference, tip):>9.2f}"
-                  f"{dt / run[:, 1].mean():>8.0f}")
+                  f"{dt / run[:, 1].mean():>8.0f}{walls.mean() / dt:>9.2f}"
+                  f"{dt * 1000.0 / settled.mean():>10.0f}")
     print("(RTF: simulated time / wall time of the solver call; x DAE: speed-up against radau5dae "
           "in this run;\n res/st, jac/st, LU/st, steps: residual evaluations (radau5dae and "
           "radau5ode: with their finite-\n difference Jacobians'), Jacobians, LU factorisations and "
           "solver steps per 20 ms step; cg, tip: maximum\n deviation of the kite cg and of m2 from "
-          "the reference; RTF sim: the same for the whole Simulator.step)")
+          "the reference; RTF sim: the same for the whole Simulator.step; ms/sim s: the solver's\n"
+          f" wall time per simulated second, the peers' measure; RTF {STEADY_FROM:g}-{seconds:g}: "
+          "the solver's RTF after the launch from rest)")
     bench_scaling(dt)
 
 
