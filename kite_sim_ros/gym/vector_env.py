@@ -32,9 +32,10 @@ def observations(view: KitesView) -> np.ndarray:
 
 class KiteVectorEnv(VectorEnv):
     """`num_envs` kites of `scenario` (a name, a path or a Scenario), stepped every `dt` s (the
-    scenario's rate by default) on `threads` threads (default one per core); episodes truncated
-    after `max_episode_steps` (None: never). `reward(previous, current, dt)` of two KitesViews
-    ((N,) columns; PowerReward by default); `azimuth_noise_deg` as KiteEnv's, drawn per kite."""
+    scenario's rate by default) on `threads` threads (default: sim/batch.py's default_threads);
+    episodes truncated after `max_episode_steps` (None: never). `reward(previous, current, dt)`
+    of two KitesViews ((N,) columns; PowerReward by default); `azimuth_noise_deg` as KiteEnv's,
+    drawn per kite."""
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 

@@ -32,6 +32,19 @@ from .solvers import StepStatistics
 
 __all__ = ["STATE", "VALUES", "BatchSimulator", "KitesView"]
 
+# The fewest kites a thread must have for a second one to pay. Each step the threads' compiled
+# calls run in parallel, but every kite's Python around them (its command, the retries, the end
+# of its step: ~11 µs of its ~40) holds the GIL, and a thread pool's hand-off costs its own.
+# Measured on the 2-core machine of this project (scripts/benchmark.py batch; case 1, kite-steps
+# per second): 16 kites 26-29k on one thread, 21-28k on two; 32 kites 28k and 24-25k; 64 kites
+# 24k and 29k.
+KITES_PER_THREAD = 32
+
+
+def default_threads(kites: int) -> int:
+    """One thread per core, as long as each has KITES_PER_THREAD kites."""
+    return max(1, min(os.cpu_count() or 1, kites // KITES_PER_THREAD))
+
 
 @kernel
 def observe_kite(problem, memory, row, attitude):
@@ -63,7 +76,7 @@ def step_kites(problems, memories, active, t_end, status, rows, attitudes, first
 
 class BatchSimulator:
     """N Simulators stepped together (see the module's docstring). `threads`: how many share
-    the kites (default: one per core, at most one per kite)."""
+    the kites (default: default_threads(N); at most one per kite)."""
 
     def __init__(self, simulators: Sequence[Simulator], *, threads: int | None = None):
         # (the first batch of a process compiles numba's typed lists, about 3 s: they are not
@@ -76,7 +89,7 @@ class BatchSimulator:
                 raise ValueError(f"kite {k}: the batch steps the radau_iia solver only "
                                  f"(got {sim.solver_settings.name})")
         n = len(self.simulators)
-        self.threads = max(1, min(threads or os.cpu_count() or 1, n))
+        self.threads = max(1, min(threads or default_threads(n), n))
         bounds = np.linspace(0, n, self.threads + 1).round().astype(int)
         self._shares = list(zip(bounds[:-1], bounds[1:]))
         self._pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
