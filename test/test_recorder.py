@@ -20,7 +20,7 @@ from kite_sim_ros.io.cdr import cdr_encoder
 from kite_sim_ros.io.messages import (AUTOPILOT_TOPICS, MASS_TELEMETRY, STATIC_TOPIC_TYPES,
                                       TELEMETRY, TOPIC_TYPES, absolute, flu_quaternion,
                                       message_definition, observation_messages, stamp,
-                                      static_messages)
+                                      static_messages, tether_orientations)
 from kite_sim_ros.io.recorder import BagRecorder, qos_profiles
 from kite_sim_ros.model.atmosphere import Environment
 from kite_sim_ros.control.commands import Inputs
@@ -253,6 +253,25 @@ def _progress_until(child, sim_time, wall_seconds=0.0):
         if t >= sim_time and wall - progress[0][0] >= wall_seconds:
             return progress
     raise AssertionError("the recording child stopped early")
+
+
+def test_a_tether_orientation_turns_x_onto_its_segment_also_backwards_and_when_it_has_none():
+    rng = np.random.default_rng(5)
+    points = np.cumsum(rng.normal(size=(9, 3)), axis=0)
+    points[4] = points[3]                                   # a segment of zero length
+    points[6] = points[5] - np.array([2.0, 0.0, 0.0])       # one exactly along -x
+    orientations = tether_orientations(points)
+    assert len(orientations) == len(points)
+    roundoff = 20 * 2 * np.finfo(float).eps / 2       # ~20 roundings of numbers up to 2
+    for k, q in enumerate(orientations):
+        x, y, z, w = q["x"], q["y"], q["z"], q["w"]
+        assert x * x + y * y + z * z + w * w == pytest.approx(1.0, abs=roundoff)
+        d = points[min(k + 1, len(points) - 1)] - points[min(k, len(points) - 2)]
+        if not np.any(d):
+            assert q == {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+            continue
+        x_axis = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+        np.testing.assert_allclose(x_axis, d / np.linalg.norm(d), atol=roundoff)
 
 
 def _last_odom_time(folder):
