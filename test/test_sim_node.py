@@ -344,9 +344,18 @@ def test_two_kites_fly_side_by_side_in_two_namespaces():
     other = []
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     h.node.create_subscription(Odometry, "/kite2/odom", other.append, qos)
+    def reported(node):
+        return any(s.name.startswith(node + ":") for d in h.diagnostics for s in d.status)
+
     try:
         h.wait_for_odom()
-        h.spin(3.0)
+        # the second process starts on its own time (a busy machine: seconds later); each node
+        # reports its diagnostics once a second once it flies
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not (
+                other and reported("/kite1/kite_sim") and reported("/kite2/kite_sim")
+                and h.diagnostic("sim_time", node="/kite2/kite_sim") > 1.0):
+            h.spin(0.5)
         assert other, "no odom from /kite2"
         # azimuth is measured from the wind (x) towards y: the two kites sit on opposite sides
         assert h.odom[-1][1].pose.pose.position.y * other[-1].pose.pose.position.y < 0
