@@ -1,6 +1,7 @@
 """The Simulator against physics (issue 4 acceptance): free fall and energy, symmetry, control
 and stability signs, glide ratio = L/D, rigidity under load, winch tracking, bad input."""
 import dataclasses
+import logging
 import math
 
 import numpy as np
@@ -444,7 +445,7 @@ def test_a_loaded_structure_accelerates_as_one_rigid_body_with_its_pose_kept():
     from kite_sim_ros.sim.scenario import load_scenario
     scenario = load_scenario("case3_reelout")
     sim = Simulator("ap2_thesis", environment=scenario.environment, tether=scenario.tether,
-                    initial=scenario.initial)
+                    initial=dataclasses.replace(scenario.initial, loaded=False))
     before = sim.observation
     after = sim.settle_structure()
     assert np.array_equal(after.position, before.position)
@@ -471,6 +472,23 @@ def test_a_loaded_structure_accelerates_as_one_rigid_body_with_its_pose_kept():
     # the solve's residual is below 1e-5 g (1e-4 m/s²); undeformed, the links' start-up accelerations
     # are tens of m/s² (97 here)
     assert settled < 1e-3 and rigidity(sim.stepper.y) > 1.0
+    # the default start is the loaded one: settling it again moves nothing but roundoff
+    loaded = Simulator("ap2_thesis", environment=scenario.environment, tether=scenario.tether,
+                       initial=scenario.initial)
+    start = loaded.observation.kite_positions.copy()
+    np.testing.assert_allclose(start, after.kite_positions, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(loaded.settle_structure().kite_positions, start, rtol=0,
+                               atol=1e-9)
+
+
+def test_a_start_whose_structure_finds_no_loaded_shape_starts_undeformed_and_says_so(caplog):
+    # water for air: loads 800 times the air's, and the shape's solve does not converge
+    with caplog.at_level(logging.WARNING, logger="kite_sim_ros.sim.simulator"):
+        sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0, rho_0=1000.0))
+    assert any("starts undeformed" in r.getMessage() for r in caplog.records)
+    undeformed = Simulator("ap2_thesis", environment=Environment(v_ref=35.0, rho_0=1000.0),
+                           initial=InitialState(loaded=False))
+    np.testing.assert_array_equal(sim.stepper.y, undeformed.stepper.y)
 
 
 def _skew(v):

@@ -62,6 +62,10 @@ class InitialState(Checked):
                               "tension at the ground `pretension`, the inner particles in the "
                               "drag of their motion too (tension: a state read from a log)",
                               choices=("stretch", "tension"))
+    loaded: bool = setting(True, "the kite's particles start in the shape the start's loads "
+                           "give its structure, the links stretched by their fractions of a "
+                           "millimetre (false: undeformed, as the thesis starts; its stiff "
+                           "links then ring at about 1 kHz through the first second)")
 
     def free_flight_position(self) -> np.ndarray:
         return (np.array(self.position, float) if self.position is not None

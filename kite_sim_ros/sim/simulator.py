@@ -3,6 +3,7 @@ settings; step(dt, inputs) -> Observation; reset(). No ROS here (docs/design.md 
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import time
 
@@ -25,7 +26,7 @@ from ..model.mass import INERTIA_NAMES
 from ..model.tether import TetherParameters
 from ..model.winch import WinchParameters, brake_engaged, rate_limited_set_speed
 from .compiled import CompiledCall
-from .initial_state import InitialState, initial_state, loaded_structure
+from .initial_state import InitialState, InitialStateError, initial_state, loaded_structure
 from .model_setup import (LINK_DAMPING, LINK_STIFFNESS, X_WIND, build_model_arrays, floats,
                           wind_field)
 from .observation import (AERO, AIRSPEED, CG, DISTANCE, DRAG, ELEVATION, FORCE_GROUND,
@@ -36,6 +37,7 @@ from .second_order import kite_problem
 from .solvers import SolverSettings, StepStatistics, make_stepper
 from .trim import glide_trim
 
+log = logging.getLogger(__name__)
 PARTICLE_NAMES = ("m0", "m1", "m2", "m3", "m4", "m5")
 # a surface's diagnostics (model/dynamics.py) are SurfaceState's fields in its order
 assert (SURF_ALPHA, SURF_CL, SURF_CD, SURF_CM, SURF_SPEED) == tuple(range(N_SURFACE_DIAG))
@@ -104,6 +106,11 @@ class Simulator:
         self._kite_on_ground = False
         self._kite_velocities = None      # of the last state, for a touchdown's sink speed
         self._conclude(self._y0, StepStatistics(), 0)
+        if self.initial.loaded:
+            try:
+                self.settle_structure()
+            except InitialStateError as e:     # the undeformed start still flies: say so
+                log.warning(f"{e}: the kite starts undeformed (initial.loaded)")
         return self.observation
 
     def warm_up(self, dt: float) -> float:
