@@ -10,18 +10,19 @@ cost grows as n³ while the band's grows as n.
 
 So the matrix is described by its profile, an int array (3, n), and the last row and column
 (the border) are kept dense:
-- `profile[FIRST, i]`, `profile[RIGHT, i]`: row i's first column and its last column before the
-  border with anything non-zero (the diagonal included);
-- `profile[LOWER, k]`: the last row before the border that may be non-zero in column k,
+- first[i] = profile[FIRST, i], right[i] = profile[RIGHT, i]: row i's first column and its last
+  column before the border with anything non-zero (the diagonal included);
+- lower[k] = profile[LOWER, k]: the last row before the border that may be non-zero in column k,
   max{i : first[i] ≤ k}, which rises with k.
 
 Gaussian elimination with partial pivoting keeps the fill inside this envelope (the banded LU's
-argument: a pivot row comes from rows k..profile[LOWER, k] and row i gets fill from row k only up to
-right[k]). A row swap carries first and right with the rows, and an update of row i by the
-pivot row widens right[i] to right[k]. This holds unless the border row is the pivot; the
-factorisation then goes on as a dense one (every profile full). Each skipped operation is a
-subtraction of an exact zero, so the factors, the pivots and the solutions are those of the
-dense LU (LAPACK's getrf order), bit for bit; `test_profile_lu.py` checks this.
+argument: step k takes its pivot from rows k..lower[k] or the border, and a row it updates gets
+fill only up to the pivot row's right). A row swap carries first and right with the rows, and
+an update of row i by the pivot row k widens right[i] to right[k]. This holds unless the border
+row is the pivot; the factorisation then goes on as a dense one (every profile full). Each
+skipped operation is a subtraction of an exact zero, so the factors, the pivots and the
+solutions are those of the dense LU (LAPACK's getrf order), bit for bit; `test_profile_lu.py`
+checks this.
 
 A hand loop in numba beats a call into LAPACK at this size, and it allocates nothing.
 """

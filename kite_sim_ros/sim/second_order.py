@@ -10,7 +10,6 @@ its type at compile time, so the solver is compiled (and cached) once per proble
 from __future__ import annotations
 
 import functools
-
 from typing import NamedTuple
 
 import numpy as np
