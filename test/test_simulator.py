@@ -481,14 +481,22 @@ def test_a_loaded_structure_accelerates_as_one_rigid_body_with_its_pose_kept():
                                atol=1e-9)
 
 
-def test_a_start_whose_structure_finds_no_loaded_shape_starts_undeformed_and_says_so(caplog):
-    # water for air: loads 800 times the air's, and the shape's solve does not converge
+def test_a_start_whose_structure_finds_no_loaded_shape_starts_undeformed_and_says_so(
+        caplog, monkeypatch):
+    # (water for air, rho_0 = 1000, is such a start here: its solve stops making progress; the
+    # failure is forced, so that no CPU's rounding can make that solve converge)
+    import kite_sim_ros.sim.simulator as simulator
+    from kite_sim_ros.sim.initial_state import InitialStateError
+
+    def no_shape(*args):
+        raise InitialStateError("the kite's structure finds no loaded shape (forced)")
+    monkeypatch.setattr(simulator, "loaded_structure", no_shape)
     with caplog.at_level(logging.WARNING, logger="kite_sim_ros.sim.simulator"):
-        sim = Simulator("ap2_thesis", environment=Environment(v_ref=35.0, rho_0=1000.0))
+        sim = Simulator("ap2_thesis", environment=CASE_1)
     assert any("starts undeformed" in r.getMessage() for r in caplog.records)
-    undeformed = Simulator("ap2_thesis", environment=Environment(v_ref=35.0, rho_0=1000.0),
-                           initial=InitialState(loaded=False))
+    undeformed = Simulator("ap2_thesis", environment=CASE_1, initial=InitialState(loaded=False))
     np.testing.assert_array_equal(sim.stepper.y, undeformed.stepper.y)
+    assert sim.step(DT).solver.failed is False
 
 
 def _skew(v):
