@@ -35,9 +35,9 @@ __all__ = ["STATE", "VALUES", "BatchSimulator", "KitesView"]
 # The fewest kites a thread must have for a second one to pay. Each step the threads' compiled
 # calls run in parallel, but every kite's Python around them (its command, the retries, the end
 # of its step: ~11 µs of its ~40) holds the GIL, and a thread pool's hand-off costs its own.
-# Measured on the 2-core machine of this project (scripts/benchmark.py batch; case 1, kite-steps
-# per second): 16 kites 26-29k on one thread, 21-28k on two; 32 kites 28k and 24-25k; 64 kites
-# 24k and 29k.
+# Measured on the 2-core machine of this project, case 1, two threads' kite-steps per second
+# over one thread's in the same process (scripts/benchmark.py's _batch_rates, two rounds):
+# 8 kites 0.60-0.69, 16 kites 0.71-0.80, 32 kites 0.93-0.97, 64 kites 0.93-1.24.
 KITES_PER_THREAD = 32
 
 
