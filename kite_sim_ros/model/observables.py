@@ -151,15 +151,16 @@ def air_velocity_body(airspeed, alpha, beta) -> np.ndarray:
     """The air-relative velocity in FRD from airspeed, α and β, the inverse of
     air_relative_angles (the air data's definition: u = V cos α cos β, v = V sin β,
     w = V sin α cos β). Floats give a (3,) array, arrays of a shape (..., 3)."""
-    if isinstance(airspeed, float) and isinstance(alpha, float) and isinstance(beta, float):
-        # one kite's air data, as a controller reads it each step: math on floats, 1 µs
-        # instead of numpy's 8 on 0-d arrays
-        cos_beta = math.cos(beta)
-        return np.array([airspeed * math.cos(alpha) * cos_beta, airspeed * math.sin(beta),
-                         airspeed * math.sin(alpha) * cos_beta])
-    airspeed, alpha, beta = (np.asarray(a, float) for a in (airspeed, alpha, beta))
-    return np.stack([airspeed * np.cos(alpha) * np.cos(beta), airspeed * np.sin(beta),
-                     airspeed * np.sin(alpha) * np.cos(beta)], axis=-1)
+    # one kite's air data, as a controller reads it each step, in math on floats: 1 µs instead
+    # of numpy's 8 on 0-d arrays
+    floats = isinstance(airspeed, float) and isinstance(alpha, float) and isinstance(beta, float)
+    if not floats:
+        airspeed, alpha, beta = (np.asarray(a, float) for a in (airspeed, alpha, beta))
+    cos, sin = (math.cos, math.sin) if floats else (np.cos, np.sin)
+    cos_beta = cos(beta)
+    u, v, w = (airspeed * cos(alpha) * cos_beta, airspeed * sin(beta),
+               airspeed * sin(alpha) * cos_beta)
+    return np.array([u, v, w]) if floats else np.stack([u, v, w], axis=-1)
 
 
 @kernel

@@ -78,10 +78,10 @@ class Simulator:
         controls = control_surfaces(self.kite)
         self.command_limits = CommandLimits.of(self.kite, winch)
         self.limits = np.array(self.command_limits.deflection)
-        self.rate_limits = np.radians([c.rate_limit_deg_s for c in controls])
-        self.time_constants = np.array([c.time_constant for c in controls])
-        # as floats for each step's actuator_step (model/actuator.py)
-        self._actuators = (tuple(self.rate_limits.tolist()), tuple(self.time_constants.tolist()))
+        # the actuators' rate limits (rad/s) and time constants (s), as floats for each step's
+        # actuator_step (model/actuator.py); rate_limits and time_constants show them as arrays
+        self._actuators = (tuple(math.radians(c.rate_limit_deg_s) for c in controls),
+                           tuple(float(c.time_constant) for c in controls))
         self.reset()
 
     def reset(self, initial: InitialState | None = None) -> Observation:
@@ -125,6 +125,16 @@ class Simulator:
         """A force on m0 (world, N) from the next step on, held until changed (zero after a
         reset): the measured tether's pull on a free-flying kite in a replay of a flight log."""
         self._inputs[IN_FORCE:IN_FORCE + 3] = force
+
+    @property
+    def rate_limits(self) -> np.ndarray:
+        """The surfaces' slew-rate limits, rad/s (SURFACES' order)."""
+        return np.array(self._actuators[0])
+
+    @property
+    def time_constants(self) -> np.ndarray:
+        """The surfaces' actuator time constants, s (SURFACES' order)."""
+        return np.array(self._actuators[1])
 
     def set_actuators(self, deflections) -> None:
         """The surfaces' actual deflections (aileron, elevator, rudder, rad) from now on; the
